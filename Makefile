@@ -7,7 +7,8 @@
 #   make bench        every benchmark (bench-* targets live in toolchain/*.mk)
 #   make deps | clean | install PREFIX=... DESTDIR=...
 #
-# Options: ARCH=x86-64-v3 (any -march value, or arm64 for the cross build), CXXSTD=c++20,
+# Options: ARCH=x86-64-v3 (any -march value, or arm64 for the cross build; a non-default value
+#          builds into build/march-ARCH/), CXXSTD=c++20,
 #          SAN=address,undefined | SAN=thread (separate build folders), V=1 for full commands.
 
 ARCH    ?= x86-64-v3
@@ -26,7 +27,9 @@ ifeq ($(ARCH),arm64)
 else
   CROSS   :=
   MARCH   := -march=$(ARCH)
-  BUILD   := $(BUILD_ROOT)
+  # Another -march gets its own folder, as SAN= does: make tracks no flags, so sharing build/
+  # would link objects of two -march values together.
+  BUILD   := $(BUILD_ROOT)$(if $(filter-out x86-64-v3,$(ARCH)),/march-$(ARCH))
 endif
 ifneq ($(SAN),)
   BUILD    := $(BUILD)/san-$(subst $(comma),-,$(SAN))

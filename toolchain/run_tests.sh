@@ -24,15 +24,17 @@ for s in "${suites[@]}"; do
     echo "   $name: no summary (exit $rc): counted as 1 failure"
     failed=$((failed + 1)); continue
   fi
-  ran=$(sed -E 's/.* ([0-9]+) ran.*/\1/' <<<"$summary")
+  ran=0; [[ "$summary" =~ \ ([0-9]+)\ ran ]] && ran=${BASH_REMATCH[1]}
+  f=0
   if [[ "$summary" == Errors* ]]; then
-    f=$(sed -E 's/^Errors \(([0-9]+) failure.*/\1/' <<<"$summary")
+    # "Errors (N failures, ...)", or "Errors (ran nothing, ...)" when no test ran: that is a
+    # failure too (an empty or fully filtered suite proves nothing).
+    if [[ "$summary" =~ ^Errors\ \(([0-9]+)\ failure ]]; then f=${BASH_REMATCH[1]}; else f=1; fi
     grep -B2 -A6 -E 'Failure in|error:' "$log" | head -60
-  else
-    f=0
   fi
   echo "   $summary"
-  passed=$((passed + ran - f)); failed=$((failed + f))
+  ok=$((ran > f ? ran - f : 0))
+  passed=$((passed + ok)); failed=$((failed + f))
   if [[ $rc -ne 0 && $f -eq 0 ]]; then
     echo "   $name: exit $rc with no failure counted: counted as 1 failure"; failed=$((failed + 1))
   fi

@@ -55,11 +55,8 @@ struct Item {
 }  // namespace
 
 TEST(SpscRing, two_threads_pass_millions_of_items_in_order_without_loss) {
-#if defined(__SANITIZE_THREAD__)
-    const uint64_t n = 300000;  // TSan is ~10x slower; still hundreds of thousands of handoffs
-#else
+    // Millions under SAN=thread too: TSan checks every one of these handoffs (about 1 s there).
     const uint64_t n = 2000000;
-#endif
     static SpscRing<Item, 1024> ring;  // static: 16 KiB is fine on the stack, but keep it off anyway
     std::atomic<bool> ok{true};
     std::thread consumer([&] {
