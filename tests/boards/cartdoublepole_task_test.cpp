@@ -23,6 +23,18 @@ TEST(CartDoublePoleTask, three_forces_and_table_one_gamma) {
     DOUBLES_EQUAL(kPi / 40, s.tile_width[2], 1e-15);
 }
 
+TEST(CartDoublePoleTask, defaults_are_the_whole_table_one_row_VA3) {
+    const cartdoublepole::BalanceTask t;
+    const TaskSpec& s = t.spec();
+    DOUBLES_EQUAL(0.99, s.gamma, 0.0);
+    DOUBLES_EQUAL(0.92, s.lambda, 0.0);
+    DOUBLES_EQUAL(0.2, s.alpha, 0.0);
+    DOUBLES_EQUAL(0.02, s.epsilon, 0.0);
+    DOUBLES_EQUAL(0.05, s.control_step_s, 0.0);
+    const double widths[6] = {2.5, 2.5, kPi / 40, kPi / 4, kPi / 40, kPi / 4};
+    for (int d = 0; d < 6; ++d) DOUBLES_EQUAL(widths[d], s.tile_width[std::size_t(d)], 1e-15);
+}
+
 TEST(CartDoublePoleTask, starts_within_five_milli_units_at_rest) {
     const cartdoublepole::BalanceTask t;
     rtdyna::rt::Rng rng(8);

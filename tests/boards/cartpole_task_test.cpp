@@ -23,6 +23,17 @@ TEST(CartPoleTask, two_actions_and_table_one_parameters) {
     DOUBLES_EQUAL(kPi / 2, s.tile_width[3], 1e-15);
 }
 
+TEST(CartPoleTask, defaults_are_the_whole_table_one_row_VA4) {
+    const cartpole::SwingUpTask t;
+    const TaskSpec& s = t.spec();
+    DOUBLES_EQUAL(0.97, s.gamma, 0.0);
+    DOUBLES_EQUAL(0.65, s.lambda, 0.0);
+    DOUBLES_EQUAL(0.2, s.alpha, 0.0);
+    DOUBLES_EQUAL(0.05, s.epsilon, 0.0);
+    const double widths[4] = {2.5, 2.5, kPi / 20, kPi / 2};
+    for (int d = 0; d < 4; ++d) DOUBLES_EQUAL(widths[d], s.tile_width[std::size_t(d)], 1e-15);
+}
+
 TEST(CartPoleTask, starts_hanging_down_within_fifty_mrad) {
     const cartpole::SwingUpTask t;
     rtdyna::rt::Rng rng(9);

@@ -23,6 +23,21 @@ TEST(PendulumTask, actions_are_minus_three_zero_three_volts_in_that_order) {
     DOUBLES_EQUAL(kPi / 10, s.tile_width[0], 1e-15);
 }
 
+TEST(PendulumTask, defaults_are_table_one_row_VA1_for_the_simulated_and_the_real_pendulum) {
+    // Table I, row V-A1; Section V-B1 keeps the same parameters for the real pendulum.
+    for (const char* name : {"pendulum", "pendulum-real"}) {
+        const pendulum::SwingUpTask t(name);
+        const TaskSpec& s = t.spec();
+        STRCMP_EQUAL(name, s.name);
+        DOUBLES_EQUAL(0.97, s.gamma, 0.0);
+        DOUBLES_EQUAL(0.65, s.lambda, 0.0);
+        DOUBLES_EQUAL(0.2, s.alpha, 0.0);
+        DOUBLES_EQUAL(0.05, s.epsilon, 0.0);
+        DOUBLES_EQUAL(kPi / 10, s.tile_width[0], 1e-15);
+        DOUBLES_EQUAL(kPi, s.tile_width[1], 1e-15);
+    }
+}
+
 TEST(PendulumTask, starts_hanging_down_at_rest) {
     const pendulum::SwingUpTask t;
     rtdyna::rt::Rng rng(3);

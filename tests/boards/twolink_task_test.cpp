@@ -27,6 +27,22 @@ TEST(TwoLinkTask, action_index_is_three_i1_plus_i2) {
     DOUBLES_EQUAL(0.4, s.alpha, 0.0);
 }
 
+TEST(TwoLinkTask, defaults_are_table_one_row_VA2_for_balancing_and_pick_and_place) {
+    // Table I, row V-A2; Section V-B2's pick-and-place keeps the same parameters.
+    const twolink::BalanceTask balance;
+    const twolink::PickPlaceTask pick;
+    for (const TaskSpec* s : {&balance.spec(), &pick.spec()}) {
+        DOUBLES_EQUAL(0.98, s->gamma, 0.0);
+        DOUBLES_EQUAL(0.92, s->lambda, 0.0);
+        DOUBLES_EQUAL(0.4, s->alpha, 0.0);
+        DOUBLES_EQUAL(0.05, s->epsilon, 0.0);
+        const double widths[4] = {kPi / 10, kPi, kPi / 10, kPi};
+        for (int d = 0; d < 4; ++d) DOUBLES_EQUAL(widths[d], s->tile_width[std::size_t(d)], 1e-15);
+        DOUBLES_EQUAL(0.05, s->control_step_s, 0.0);
+        DOUBLES_EQUAL(3.0, s->trial_s, 0.0);
+    }
+}
+
 TEST(TwoLinkTask, starts_at_rest_anywhere_on_the_circle) {
     const twolink::BalanceTask t;
     rtdyna::rt::Rng rng(2);
