@@ -194,8 +194,15 @@ void Emulator::service(int64_t, int wait_us) noexcept {
         Packet p;
         DecodeError e = DecodeError::None;
         const auto r = parser_.push(rx_[i], p, e);
-        if (r == Parser::Result::Complete) handle(p);
-        else if (r == Parser::Result::Error) ++rx_errors_;
+        if (r == Parser::Result::Complete) {
+            handle(p);
+        } else if (r == Parser::Result::Error) {
+            ++rx_errors_;
+            // The RX-28 answers an instruction packet with a wrong checksum with a status packet
+            // carrying error bit 4, checksum (RX-28 manual, section 3), unless status return is off.
+            const int s = e == DecodeError::BadChecksum ? servo_index(parser_.last_id()) : -1;
+            if (s >= 0 && servo_[s].t[rx28::kStatusReturnLevel] >= 1) reply(s, kErrChecksum, nullptr, 0);
+        }
     }
     apply_output();
 }

@@ -77,6 +77,9 @@ public:
     bool flush(DecodeError& err) noexcept;
     void reset() noexcept { state_ = St::Hunt; in_garbage_ = false; }
     bool idle() const noexcept { return state_ == St::Hunt; }
+    // The id of the packet being parsed or just rejected: after a BadChecksum error, whom the
+    // damaged packet was addressed to (an RX-28 answers it with the checksum error bit).
+    uint8_t last_id() const noexcept { return cur_.id; }
 
 private:
     enum class St : uint8_t { Hunt, Header2, Id, Len, Code, Params, Checksum };

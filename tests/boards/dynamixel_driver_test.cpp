@@ -165,6 +165,41 @@ TEST(DynamixelDriver, stalls_corruption_and_reboots_are_seen_and_counted) {
     CHECK_FALSE(arm.drv->faults().has(kFaultNotEnabled));
 }
 
+namespace {
+// Sends raw bytes on the controller's side of the pty and collects what comes back in 100 ms.
+std::size_t raw_transaction(hal::SerialPort& port, const uint8_t* req, std::size_t n, uint8_t* out, std::size_t cap) {
+    CHECK_EQUAL(static_cast<ssize_t>(n), port.write(req, n));
+    std::size_t got = 0;
+    const int64_t deadline = now_ns() + 100'000'000;
+    while (got < cap && now_ns() < deadline) {
+        const ssize_t r = port.read(out + got, cap - got, 10'000);
+        if (r > 0) got += static_cast<std::size_t>(r);
+    }
+    return got;
+}
+}  // namespace
+
+TEST(DynamixelDriver, an_instruction_with_a_bad_checksum_is_answered_with_the_checksum_error_bit) {
+    twolink::Plant plant;
+    Arm arm(plant);
+    // READ of present position from servo 1 with a wrong checksum (the right one is 0xD2).
+    const uint8_t bad[8] = {0xFF, 0xFF, 0x01, 0x04, 0x02, 0x24, 0x02, 0x00};
+    uint8_t reply[16];
+    const std::size_t n = raw_transaction(*arm.port, bad, sizeof bad, reply, sizeof reply);
+    // Status of id 1, no parameters, error = bit 4 (checksum): FF FF 01 02 10 ~(01+02+10).
+    const uint8_t expect[6] = {0xFF, 0xFF, 0x01, 0x02, dynamixel::kErrChecksum, 0xEC};
+    CHECK_EQUAL(sizeof expect, n);
+    MEMCMP_EQUAL(expect, reply, sizeof expect);
+    // Servos do not answer damaged packets addressed to others or to the broadcast id.
+    const uint8_t other[8] = {0xFF, 0xFF, 0x09, 0x04, 0x02, 0x24, 0x02, 0x00};
+    CHECK_EQUAL(0u, raw_transaction(*arm.port, other, sizeof other, reply, sizeof reply));
+    const uint8_t bcast[8] = {0xFF, 0xFF, 0xFE, 0x04, 0x02, 0x24, 0x02, 0x00};
+    CHECK_EQUAL(0u, raw_transaction(*arm.port, bcast, sizeof bcast, reply, sizeof reply));
+    // The next well-formed requests get normal answers: the emulator resynchronised.
+    arm.drv->poll(now_ns());
+    CHECK(arm.drv->latest(*std::make_unique<BoardState>()));
+}
+
 TEST(DynamixelDriver, poll_and_command_allocate_nothing) {
     if (!rt::alloc_counting_active()) {
         UT_PRINT("skipped: no allocation counting in this build (sanitizer)");
