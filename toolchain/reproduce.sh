@@ -7,8 +7,15 @@
 #   LEARN=build/bin/learn DIR=results/table2 RUNS=25 JOBS=2 toolchain/reproduce.sh [plan args...]
 #
 # Extra arguments go to `learn plan` (e.g. --rows sarsa,dyna --tasks pendulum --max-time 60).
-# Across hosts: `learn plan ... > plan.txt; parallel --sshloginfile HOSTS < plan.txt` with DIR on a
-# shared file system, or the Slurm array in toolchain/slurm/table2.sbatch; then `learn report DIR`.
+# Across hosts, with DIR an absolute path that every host mounts at the same place:
+#   mkdir -p DIR && cp build/bin/learn DIR/learn
+#   DIR/learn plan --dir DIR --bin DIR/learn ... > plan.txt
+#   parallel --sshloginfile HOSTS --workdir . < plan.txt; DIR/learn report DIR
+# A remote job starts in the login folder, so a relative --dir (or --bin) would land there; the
+# lines call --bin by path, so it must exist on every host. HOSTS lines are `N/host` with N = the
+# host's cores / 2 (a run takes 2 threads; without N/ parallel starts one job per remote core),
+# and `:` for this machine (not used unless listed). Or the Slurm array in
+# toolchain/slurm/table2.sbatch.
 set -euo pipefail
 LEARN=${LEARN:-build/bin/learn}
 DIR=${DIR:-results/table2}
