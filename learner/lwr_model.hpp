@@ -220,14 +220,10 @@ private:
     public:
 
         bool random_start_state(rt::Rng& rng, StateVec& s) const noexcept override {
-            if (!snap_ || snap_->starts == 0) return random_state(rng, s);
-            s = m_.store_.start_state(rng.below(static_cast<uint32_t>(snap_->starts)));
-            return true;
+            return snap_ && m_.store_.draw_start_state(rng, snap_->starts, snap_->n, s);
         }
         bool random_state(rt::Rng& rng, StateVec& s) const noexcept override {
-            if (!snap_ || snap_->n == 0) return false;
-            s = m_.store_.raw(rng.below(static_cast<uint32_t>(snap_->n))).s;
-            return true;
+            return snap_ && m_.store_.draw_state(rng, snap_->n, s);
         }
 
     private:

@@ -62,15 +62,9 @@ public:
     }
 
     bool random_start_state(rt::Rng& rng, StateVec& s) const noexcept override {
-        if (starts_ == 0) return random_state(rng, s);
-        s = m_.store_.start_state(rng.below(static_cast<uint32_t>(starts_)));
-        return true;
+        return m_.store_.draw_start_state(rng, starts_, n_, s);
     }
-    bool random_state(rt::Rng& rng, StateVec& s) const noexcept override {
-        if (n_ == 0) return false;
-        s = m_.store_.raw(rng.below(static_cast<uint32_t>(n_))).s;
-        return true;
-    }
+    bool random_state(rt::Rng& rng, StateVec& s) const noexcept override { return m_.store_.draw_state(rng, n_, s); }
 
 private:
     SogpModel& m_;

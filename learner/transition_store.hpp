@@ -70,6 +70,18 @@ public:
     const double* output(std::size_t i) const noexcept { return &outputs_[i * kOutStride]; }
     const Transition& raw(std::size_t i) const noexcept { return raw_[i]; }
     const StateVec& start_state(std::size_t i) const noexcept { return starts_[i]; }
+    // A uniform draw among the first `rows` rows / `starts` start states that a reader sees (the
+    // counts published with its model). No start state yet: any row. False if there is no row.
+    bool draw_state(rt::Rng& rng, std::size_t rows, StateVec& s) const noexcept {
+        if (rows == 0) return false;
+        s = raw_[rng.below(static_cast<std::uint32_t>(rows))].s;
+        return true;
+    }
+    bool draw_start_state(rt::Rng& rng, std::size_t starts, std::size_t rows, StateVec& s) const noexcept {
+        if (starts == 0) return draw_state(rng, rows, s);
+        s = starts_[rng.below(static_cast<std::uint32_t>(starts))];
+        return true;
+    }
 
     static constexpr int kStride = kMaxModelInputDim;      // floats per input row
     static constexpr int kOutStride = kMaxModelOutputDim;  // doubles per output row
