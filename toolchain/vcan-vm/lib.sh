@@ -6,6 +6,11 @@
 
 pass() { echo "@@ $SCEN $1 PASS ${2:-}"; }
 fail() { echo "@@ $SCEN $1 FAIL ${2:-}"; }
+# RT_FLAGS: rtdyna's real-time flags. In the VM (root) none: SCHED_FIFO and mlockall must work, and
+# a refusal is a failure. With HOST=1 as a user without those rights, --best-effort, so that the
+# scenarios still run (their figures then say best_effort=true).
+if [ "$(id -u)" -eq 0 ]; then RT_FLAGS=""; else RT_FLAGS="--best-effort"; fi
+
 # skip: the scenario cannot run here (a program not built yet); counted neither way, but shown.
 skip() { echo "@@ $SCEN ${1:-all} SKIP ${2:-}"; exit 0; }
 

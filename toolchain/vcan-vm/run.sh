@@ -48,6 +48,10 @@ copy_with_libs() {
 }
 
 start=$(date +%s.%N)
+# The host's 1-minute load average at the start and the end: the VM's CPUs are emulated, so a
+# busy host shows up as missed control deadlines inside it; the figure says whether that was so.
+read -r load0 _ </proc/loadavg
+qsecs=""
 vm_status=()   # extra checks the host itself makes
 if [[ $host == 1 ]]; then
   # Native run: the same scripts against this machine's vcan0, binaries from the normal build.
@@ -86,12 +90,14 @@ else
   (cd "$root" && find . | cpio -o -H newc --quiet) >"$vmdir/initrd.cpio" || { echo "vcan-vm: cpio failed" >&2; exit 1; }
   # -cpu max: the programs are built for x86-64-v3 (AVX2, FMA), which TCG emulates.
   # 2 vCPUs (multi-threaded TCG) so the controller's threads and the virtual plant can overlap.
+  qstart=$(date +%s.%N)
   timeout --kill-after=5 "$limit" qemu-system-x86_64 -m 1024 -smp 2 -accel tcg,thread=multi -cpu max \
     -nodefaults -display none -no-reboot -serial stdio \
     -kernel "$vmdir/kernel/vmlinuz" -initrd "$vmdir/initrd.cpio" \
     -append "console=ttyS0 panic=-1 quiet loglevel=1 rtdyna_scen=$(IFS=,; echo "${scens[*]}")${VCAN_EXPORT:+ rtdyna_export=1}" \
     </dev/null 2>&1 | tr -d '\r' | tee "$console" | grep --line-buffered -E '^(@@|== scenario)' | grep --line-buffered -v '^== scenario .* (limit'
   rc=${PIPESTATUS[0]}
+  qsecs=$(awk -v a="$qstart" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}')
   if [[ -n "${VCAN_EXPORT:-}" ]]; then
     rm -rf "$vmdir/work"
     sed -n '/^@@EXPORT-BEGIN/,/^@@EXPORT-END/p' "$console" | grep -v '^@@EXPORT' | base64 -d | tar -xzf - -C "$vmdir" \
@@ -99,6 +105,7 @@ else
   fi
 fi
 secs=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}')
+read -r load1 _ </proc/loadavg
 
 # Host-side checks: the run ended by itself within the limit and every scenario ran to its end.
 if [[ $host == 0 ]]; then
@@ -107,10 +114,10 @@ if [[ $host == 0 ]]; then
   elif ! grep -q '^@@END' "$console"; then
     vm_status+=("@@ vm power_off FAIL qemu exited ($rc) before the scenarios finished")
   else
-    vm_status+=("@@ vm power_off PASS powered off after ${secs}s (limit ${limit}s)")
+    vm_status+=("@@ vm power_off PASS powered off after ${secs}s, qemu ${qsecs}s (limit ${limit}s)")
   fi
 fi
-printf '%s\n' "${vm_status[@]}" >>"$console"
+[[ ${#vm_status[@]} -gt 0 ]] && printf '%s\n' "${vm_status[@]}" >>"$console"
 
 # One result line per scenario; a scenario without any status line counts as one failure.
 failed_any=0
@@ -130,12 +137,12 @@ failed_any=0
     echo "vcan-$s: $p passed, $f failed$note"
   done
 } >"$out"
-printf '%s\n' "${vm_status[@]}"
+[[ ${#vm_status[@]} -gt 0 ]] && printf '%s\n' "${vm_status[@]}"
 if [[ $failed_any == 1 ]]; then
   echo "---- console tail ($console) ----"
   sed "/^@@EXPORT-BEGIN/,/^@@EXPORT-END/d" "$console" | tail -n 60
   echo "----"
 fi
 cat "$out"
-echo "vcan: $( [[ $host == 1 ]] && echo native || echo VM ) run took ${secs}s"
+echo "vcan: $( [[ $host == 1 ]] && echo native || echo VM ) run took ${secs}s${qsecs:+ (qemu start to power-off ${qsecs}s)}, host load ${load0} -> ${load1}"
 exit $failed_any

@@ -19,7 +19,7 @@ start_pair() {  # start_pair NAME RTDYNA_ARGS...: candump + vplant + rtdyna (rtd
     "$BIN/vplant" --board pendulum --bus "$IFACE" --status-every 0 >"$WORK/$_n/vplant.log" 2>&1 &
     vp_pid=$!
     sleep 1
-    "$BIN/rtdyna" --board pendulum --bus "$IFACE" --planners 1 --checkpoint-every-s 0 --stale-cycles "$stale" \
+    "$BIN/rtdyna" --board pendulum --bus "$IFACE" --planners 1 $RT_FLAGS --checkpoint-every-s 0 --stale-cycles "$stale" \
         --log-dir "$WORK/$_n/run" --summary-json "$WORK/$_n/summary.json" "$@" >"$WORK/$_n/rtdyna.log" 2>&1 </dev/null &
     rt_pid=$!
 }

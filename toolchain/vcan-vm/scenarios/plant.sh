@@ -1,7 +1,9 @@
 # vplant and rtdyna over vcan0 (SocketCAN, rig protocol, node 1) for a fixed time, with candump
 # recording the bus for the "candump" scenario. The control step is the task's own (pendulum:
-# 30 ms, Section V); the VM emulates its CPUs, so the controller runs with --best-effort only if
-# SCHED_FIFO is refused, and with one planner thread (the VM has 2 vCPUs).
+# 30 ms, Section V), in real time, no lockstep; SCHED_FIFO (root in the VM; --best-effort only
+# for a non-root HOST=1 run, see RT_FLAGS in lib.sh) and one planner thread (the VM has 2 vCPUs).
+# The VM's CPUs are emulated: on a host busy with other work the 30 ms deadlines can be missed,
+# and every_cycle / no_watchdog_trip then fail (see docs/vcan-vm.md, Time).
 # timeout: 120
 . "$LIB"
 need vplant rtdyna candump vcan-decode
@@ -12,7 +14,7 @@ cd_pid=$!
 "$BIN/vplant" --board pendulum --bus "$IFACE" --status-every 5 >"$WORK/vplant.log" 2>&1 &
 vp_pid=$!
 sleep 1
-"$BIN/rtdyna" --board pendulum --bus "$IFACE" --duration-s "$secs" --planners 1 --log-dir "$WORK/run" \
+"$BIN/rtdyna" --board pendulum --bus "$IFACE" --duration-s "$secs" --planners 1 $RT_FLAGS --log-dir "$WORK/run" \
     --summary-json "$WORK/summary.json" --checkpoint-every-s 0 >"$WORK/rtdyna.log" 2>&1 </dev/null
 rc=$?
 kill "$vp_pid" 2>/dev/null; wait_gone "$vp_pid" 5
@@ -28,7 +30,7 @@ cycles=$(json_get cycles "$j"); dur=$(json_get duration_s "$j")
 want=$(awk -v d="${dur:-0}" -v s="$step_ms" 'BEGIN{printf "%d", d*1000/s*0.98}')
 rows=$(($(wc -l <"$WORK/run/cycles.csv" 2>/dev/null || echo 1) - 1))
 if ge "$cycles" "$want" && ge "$rows" "$want"; then pass every_cycle "cycles=$cycles logged=$rows for ${dur}s at ${step_ms} ms (>= $want), overruns=$(json_get overruns "$j")"
-else fail every_cycle "cycles=$cycles logged=$rows, want >= $want for ${dur}s; overruns=$(json_get overruns "$j")"; fi
+else fail every_cycle "cycles=$cycles logged=$rows, want >= $want for ${dur}s; overruns=$(json_get overruns "$j"), missed $(awk -v d="${dur:-0}" -v s="$step_ms" -v c="${cycles:-0}" 'BEGIN{printf "%d", d*1000/s - c}') periods, cycle latency p99 $(json_get lat_p99_us "$j") us"; fi
 
 # The protocol on the wire, decoded with boards/rigproto: no decode errors, no lost commands.
 "$BIN/vcan-decode" summary "$WORK/capture.log" >"$WORK/decode.txt" 2>&1
