@@ -128,12 +128,14 @@ deps:
 	@toolchain/deps.sh
 
 # test: deps first (a fresh machine has no headers yet), then a parallel build, then every suite.
-# Extra result sources (the vcan VM scenarios) add lines to $(BUILD)/results/ via TEST_EXTRA.
+# TEST_STEPS prepare the suites (arm64: the emulator wrappers); TEST_AFTER run once the suites
+# have run (the vcan VM) and write result files, named in TEST_EXTRA, that the summary counts.
 TEST_EXTRA ?=
 test: deps
 	$(Q)$(MAKE) --no-print-directory -j$(NPROC) all suites
 	$(Q)$(foreach s,$(TEST_STEPS),$(MAKE) --no-print-directory $(s) &&) true
-	$(Q)toolchain/run_tests.sh $(BUILD) $(SUITE_BINS) -- $(TEST_EXTRA)
+	$(Q)RUN_AFTER_SUITES="$(foreach s,$(TEST_AFTER),$(MAKE) --no-print-directory $(s);)" \
+	  toolchain/run_tests.sh $(BUILD) $(SUITE_BINS) -- $(TEST_EXTRA)
 
 # One suite: make test-rt, make test-learner, ... (no deps check, no summary of others)
 test-%: $(BUILD)/tests/test_%

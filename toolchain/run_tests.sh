@@ -4,6 +4,9 @@
 # Usage: run_tests.sh BUILD_DIR suite... -- [extra-result-file ...]
 # An extra result file holds lines "name: N passed, M failed" (e.g. the vcan VM scenarios).
 # A suite that crashes or prints no CppUTest summary counts as one failure.
+# RUN_AFTER_SUITES (environment): a shell command run after the suites and before the extra
+# result files are read (make test: the vcan VM, which writes its own result file). Its exit
+# status is not counted: a result file it failed to write counts as a failure below.
 set -u
 build=$1; shift
 suites=()
@@ -39,6 +42,7 @@ for s in "${suites[@]}"; do
     echo "   $name: exit $rc with no failure counted: counted as 1 failure"; failed=$((failed + 1))
   fi
 done
+if [[ -n "${RUN_AFTER_SUITES:-}" ]]; then bash -c "$RUN_AFTER_SUITES" || true; fi
 for e in "${extras[@]}"; do
   if [[ ! -f "$e" ]]; then echo "   missing result file $e: counted as 1 failure"; failed=$((failed + 1)); continue; fi
   while read -r line; do

@@ -88,9 +88,9 @@ vcan-test:
 	$(Q)$(MAKE) --no-print-directory vcan-results
 	$(Q)! grep -qE '[1-9][0-9]* failed' $(VCAN_RESULTS)
 
-# make test: the VM runs once the unit suites are built (TEST_STEPS in the top Makefile), and
+# make test: the VM runs after the unit suites (TEST_AFTER in the top Makefile), and
 # run_tests.sh counts its lines after the suites' own.
 ifeq ($(ARCH)$(SAN)$(VCAN),x86-64-v31)
-TEST_STEPS  += vcan-results
+TEST_AFTER  += vcan-results
 TEST_EXTRA  += $(VCAN_RESULTS)
 endif
