@@ -28,6 +28,9 @@ struct Problem {
     StateVec tile_width{};  // Table I
     // Table I
     double gamma = 0.97, lambda = 0.65, alpha = 0.2, epsilon = 0.05;
+    // Initial Q(s,a): q_init + the mean of the tilings' uniform draws from [0, q_init_spread)
+    // (see initialise_weights in q_function.hpp).
+    double q_init = 0.0, q_init_spread = 0.0;
     double control_step_s = 0.03;
     double trial_s = 3.0;  // a trial ending here is a time-out, not a terminal state
 };

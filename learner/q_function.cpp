@@ -2,6 +2,11 @@
 
 namespace rtdyna::learner {
 
+void initialise_weights(WeightTable& table, const Problem& p, std::uint64_t seed) noexcept {
+    const double g = kTilings;
+    table.fill_uniform(static_cast<float>(p.q_init / g), static_cast<float>((p.q_init + p.q_init_spread) / g), seed);
+}
+
 QFunction::QFunction(const Problem& problem, WeightTable& table)
     : problem_(&problem), table_(&table), coder_(problem, table.size()) {}
 

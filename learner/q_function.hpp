@@ -49,4 +49,9 @@ private:
     TileCoder coder_;
 };
 
+// Setup code, before any thread reads the table: the problem's initial Q. Q(s,a) is the sum of
+// kTilings weights, so each weight is (q_init + U[0, spread)) / kTilings and a fresh Q(s,a) is
+// q_init plus the mean of kTilings uniform draws (grl's averaged weights start the same way).
+void initialise_weights(WeightTable& table, const Problem& p, std::uint64_t seed) noexcept;
+
 }  // namespace rtdyna::learner

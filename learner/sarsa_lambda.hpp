@@ -86,8 +86,11 @@ private:
 class SarsaAgent final : public Agent {
 public:
     // Setup code; throws std::invalid_argument like WeightTable, QFunction and SarsaLambda.
-    SarsaAgent(const Problem& p, std::size_t table_size, const SarsaConfig& c)
-        : table_(table_size), q_(p, table_), sarsa_(q_, c) {}
+    // The weights start at the problem's initial Q (initialise_weights, drawn with init_seed).
+    SarsaAgent(const Problem& p, std::size_t table_size, const SarsaConfig& c, std::uint64_t init_seed = 0)
+        : table_(table_size), q_(p, table_), sarsa_(q_, c) {
+        initialise_weights(table_, p, init_seed);
+    }
 
     const char* name() const noexcept override { return "sarsa"; }
     int begin_episode(const StateVec& s0, bool test_trial, rt::Rng& rng) noexcept override {

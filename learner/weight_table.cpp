@@ -3,6 +3,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "rt/rng.hpp"
+
 namespace rtdyna::learner {
 
 namespace {
@@ -21,6 +23,16 @@ WeightTable::WeightTable(std::size_t size_pow2)
 
 void WeightTable::fill(float v) noexcept {
     for (std::size_t i = 0; i < size_; ++i) w_[i].store(v, std::memory_order_relaxed);
+}
+
+void WeightTable::fill_uniform(float lo, float hi, std::uint64_t seed) noexcept {
+    if (!(hi > lo)) {
+        fill(lo);
+        return;
+    }
+    rt::Rng rng(seed);
+    for (std::size_t i = 0; i < size_; ++i)
+        w_[i].store(static_cast<float>(rng.uniform(lo, hi)), std::memory_order_relaxed);
 }
 
 void WeightTable::save(float* out) const noexcept {

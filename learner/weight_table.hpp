@@ -51,6 +51,8 @@ public:
 
     // Setup / checkpoint code (not the real-time path; O(size)).
     void fill(float v) noexcept;
+    // Every weight drawn uniformly from [lo, hi) by a generator seeded with seed (lo == hi: fill).
+    void fill_uniform(float lo, float hi, std::uint64_t seed) noexcept;
     // Copy all size() weights out to / in from a plain float buffer of size() floats
     // (relaxed loads/stores: a snapshot taken while planners write is a valid, slightly
     // inconsistent parameter vector, which is all a checkpoint needs).

@@ -31,6 +31,13 @@ BalanceTask::BalanceTask(const TaskConfig& c) noexcept : c_(c), plant_(c.plant) 
     s.control_step_s = 0.05;
     s.trial_s = 5.0;
     s.terminal_penalty = 0.0;  // failure ends the trial with r = 0
+    // Optimistic start, as in the authors' own configuration of this task (grl,
+    // cfg/cart_double_pole/sarsa.yaml: every weight uniform in [20, 21]; the paper prints no
+    // value). With +1 per step, Q = 0 is pessimistic: tried actions look better than untried
+    // ones and exploration stops early. Measured (docs/RESULTS.md, 25 SARSA(lambda) runs): rise
+    // 6837 s (12/25 reached) with 0, 1974 s (25/25) with this, against Table II's 2424 s.
+    s.q_init = 20.0;
+    s.q_init_spread = 1.0;
 }
 
 TaskState BalanceTask::start(rt::Rng& rng) const noexcept {

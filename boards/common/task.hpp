@@ -36,6 +36,9 @@ struct TaskSpec {
     TaskAction action_lo{}, action_hi{};
     TaskState tile_width{};  // Table I
     double gamma = 0, lambda = 0, alpha = 0, epsilon = 0;  // Table I
+    // Initial Q(s,a) for every state and action: q_init plus the mean of the tilings' uniform
+    // draws from [0, q_init_spread). The paper prints no initial value; 0 unless a task says why.
+    double q_init = 0, q_init_spread = 0;
     double control_step_s = 0;
     double trial_s = 0;  // time-out, not terminal
     double terminal_penalty = 0;  // the reward of a failure transition (informational)

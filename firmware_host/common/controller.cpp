@@ -112,6 +112,7 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     std::unique_ptr<learner::Dyna> dyna;
     try {
         table = std::make_unique<learner::WeightTable>(table_size);
+        learner::initialise_weights(*table, problem, cfg.run.seed);  // a resumed checkpoint overwrites it
         q = std::make_unique<learner::QFunction>(problem, *table);
         sarsa = std::make_unique<learner::SarsaLambda>(*q, learner::SarsaConfig::from(problem));
     } catch (const std::exception& e) {

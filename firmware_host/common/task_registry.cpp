@@ -80,6 +80,8 @@ learner::Problem make_problem(const boards::TaskSpec& sp) noexcept {
     p.lambda = sp.lambda;
     p.alpha = sp.alpha;
     p.epsilon = sp.epsilon;
+    p.q_init = sp.q_init;
+    p.q_init_spread = sp.q_init_spread;
     p.control_step_s = sp.control_step_s;
     p.trial_s = sp.trial_s;
     return p;

@@ -189,7 +189,9 @@ public:
           agent_(q_, SarsaConfig::from(ctx.problem), cfg, k, &ctx.env),
           realtime_(realtime),
           period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-              std::chrono::duration<double>(ctx.problem.control_step_s))) {}
+              std::chrono::duration<double>(ctx.problem.control_step_s))) {
+        initialise_weights(table_, ctx.problem, ctx.seed);
+    }
     const char* name() const noexcept override { return "dyna"; }
     void start() override { agent_.start(); }
     void stop() noexcept override { agent_.stop(); }

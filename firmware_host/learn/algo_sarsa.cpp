@@ -14,7 +14,7 @@ const bool registered = register_algo({
     {},
     [](const RunContext& ctx) -> std::unique_ptr<learner::Agent> {
         return std::make_unique<learner::SarsaAgent>(ctx.problem, ctx.table_size,
-                                                     learner::SarsaConfig::from(ctx.problem));
+                                                     learner::SarsaConfig::from(ctx.problem), ctx.seed);
     },
     true,
 });

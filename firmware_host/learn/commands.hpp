@@ -20,6 +20,7 @@ struct RunOptions {
     int jobs = 1;
     int table_bits = learner::kDefaultTableBits;
     std::optional<double> alpha, gamma, lambda, epsilon;  // Table I overrides
+    std::optional<double> q_init;                          // initial Q override (spread 0)
     bool quiet = false;
 };
 

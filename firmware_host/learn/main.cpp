@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     run->add_option("--gamma", ro.gamma, "override Table I's gamma");
     run->add_option("--lambda", ro.lambda, "override Table I's lambda");
     run->add_option("--epsilon", ro.epsilon, "override Table I's epsilon");
+    run->add_option("--q-init", ro.q_init, "override the task's initial Q(s,a) (a constant; docs/plants.md)");
     run->add_flag("--quiet", ro.quiet, "no progress line per run");
     for (const AlgoInfo* a : all_algos())
         if (a->add_options) a->add_options(*run);

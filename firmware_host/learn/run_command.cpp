@@ -106,6 +106,7 @@ int run_command(const RunOptions& o) {
     if (!in01(o.lambda)) return bad("--lambda must be in [0, 1]");
     if (!in01(o.epsilon)) return bad("--epsilon must be in [0, 1]");
     if (o.alpha && !(*o.alpha >= 0.0 && std::isfinite(*o.alpha))) return bad("--alpha must be >= 0");
+    if (o.q_init && !std::isfinite(*o.q_init)) return bad("--q-init must be finite");
     if (algo->check) {
         const std::string err = algo->check();
         if (!err.empty()) return bad(err);
@@ -130,6 +131,10 @@ int run_command(const RunOptions& o) {
         if (o.gamma) tp.problem.gamma = *o.gamma;
         if (o.lambda) tp.problem.lambda = *o.lambda;
         if (o.epsilon) tp.problem.epsilon = *o.epsilon;
+        if (o.q_init) {
+            tp.problem.q_init = *o.q_init;
+            tp.problem.q_init_spread = 0.0;
+        }
         const TaskSettings* ts = find_task_settings(n);
         if (!ts && (!o.max_time_s || !o.threshold))
             return bad("task '" + n + "' has no default threshold/budget: give --threshold and --max-time");

@@ -35,6 +35,12 @@ TEST(CartDoublePoleTask, defaults_are_the_whole_table_one_row_VA3) {
     for (int d = 0; d < 6; ++d) DOUBLES_EQUAL(widths[d], s.tile_width[std::size_t(d)], 1e-15);
 }
 
+TEST(CartDoublePoleTask, starts_optimistic_at_q_twenty_and_a_half_as_the_authors_configuration_does) {
+    const cartdoublepole::BalanceTask t;
+    DOUBLES_EQUAL(20.0, t.spec().q_init, 0.0);
+    DOUBLES_EQUAL(1.0, t.spec().q_init_spread, 0.0);
+}
+
 TEST(CartDoublePoleTask, starts_within_five_milli_units_at_rest) {
     const cartdoublepole::BalanceTask t;
     rtdyna::rt::Rng rng(8);

@@ -107,6 +107,9 @@ TEST(TaskRegistry, problems_carry_the_papers_numbers) {
     CHECK_EQUAL(6, cdp.state_dim);
     DOUBLES_EQUAL(0.99, cdp.gamma, 0.0);
     DOUBLES_EQUAL(5.0, cdp.trial_s, 0.0);
+    DOUBLES_EQUAL(20.0, cdp.q_init, 0.0);
+    DOUBLES_EQUAL(1.0, cdp.q_init_spread, 0.0);
+    DOUBLES_EQUAL(0.0, pe.q_init, 0.0);
     const learner::Problem& cp = fw::find_task("cartpole")->problem;
     CHECK_EQUAL(2, cp.action_count);
     DOUBLES_EQUAL(-10.0, cp.actions[0][0], 0.0);

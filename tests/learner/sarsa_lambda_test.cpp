@@ -65,6 +65,54 @@ TEST(QFunction, update_moves_q_by_the_step_and_leaves_other_actions) {
     DOUBLES_EQUAL(0.8, v[1], 1e-6);
 }
 
+TEST(QFunction, starts_every_value_at_the_problems_initial_q_and_spread) {
+    Problem p = chain::problem(40, 3);
+    p.q_init = 20.0;
+    p.q_init_spread = 1.0;
+    WeightTable w(1 << 16);
+    initialise_weights(w, p, 7);
+    QFunction q(p, w);
+    double sum = 0.0, lo = 1e9, hi = -1e9;
+    int n = 0;
+    for (int s = 0; s < 40; ++s)
+        for (int a = 0; a < 3; ++a) {
+            const double v = q.value({static_cast<double>(s)}, a);
+            sum += v;
+            lo = std::fmin(lo, v);
+            hi = std::fmax(hi, v);
+            ++n;
+        }
+    // The sum of 16 weights of (20 + U[0,1)) / 16: inside [20, 21), mean 20.5 (sd of one value
+    // 0.072, of the mean of 120 about 0.007).
+    CHECK(lo >= 20.0 && hi < 21.0);
+    DOUBLES_EQUAL(20.5, sum / n, 0.03);
+    CHECK(hi - lo > 0.05);  // drawn, not one constant
+    // The same seed draws the same table; another seed another one.
+    WeightTable w2(1 << 16), w3(1 << 16);
+    initialise_weights(w2, p, 7);
+    initialise_weights(w3, p, 8);
+    bool all_same = true, any_differs = false;
+    for (std::size_t i = 0; i < w.size(); ++i) {
+        all_same = all_same && w.load(i) == w2.load(i);
+        any_differs = any_differs || w.load(i) != w3.load(i);
+    }
+    CHECK(all_same);
+    CHECK(any_differs);
+    // No spread: a constant; the default problem: zero.
+    p.q_init_spread = 0.0;
+    initialise_weights(w, p, 7);
+    DOUBLES_EQUAL(20.0, q.value({3.0}, 2), 1e-5);
+    initialise_weights(w, chain::problem(40, 3), 7);
+    DOUBLES_EQUAL(0.0, q.value({3.0}, 2), 0.0);
+}
+
+TEST(QFunction, a_sarsa_agent_starts_at_its_problems_initial_q) {
+    Problem p = chain::problem(5);
+    p.q_init = 3.0;
+    SarsaAgent agent(p, 1 << 12, SarsaConfig::from(p), 1);
+    DOUBLES_EQUAL(3.0, agent.q().value({2.0}, 1), 1e-5);
+}
+
 TEST(QFunction, breaks_ties_at_random_and_follows_equation_two) {
     const Problem p = chain::problem(5, 3);
     WeightTable w(1 << 12);
