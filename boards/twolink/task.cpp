@@ -33,9 +33,11 @@ void fill_common(TaskSpec& s, double t1, double t2) noexcept {
 
 }  // namespace
 
-BalanceTask::BalanceTask(const Config& plant) noexcept : plant_(plant) {
-    spec_.name = "twolink";
-    spec_.summary = "two-link manipulator (V-A2): horizontal arm, balance straight from a random pose, 3 s trials";
+BalanceTask::BalanceTask(const BalanceConfig& c) noexcept : plant_(c.plant), angle_weight_(c.angle_weight) {
+    spec_.name = c.name;
+    spec_.summary = c.angle_weight == 5.0
+                        ? "two-link manipulator (V-A2): horizontal arm, balance straight from a random pose, 3 s trials"
+                        : "two-link manipulator (V-A2) with the angles weighted 1 in the reward, as the authors' grl code";
     fill_common(spec_, 1.5, 1.0);
     spec_.terminal_penalty = 0.0;  // no terminal state
 }
@@ -47,7 +49,7 @@ TaskState BalanceTask::start(rt::Rng& rng) const noexcept {
 
 // On the state reached (see pendulum/task.cpp for why s_next). Any thread.
 double BalanceTask::reward(const TaskState&, int, const TaskState& n) const noexcept {
-    return -5.0 * n[0] * n[0] - 0.05 * n[1] * n[1] - 5.0 * n[2] * n[2] - 0.05 * n[3] * n[3];
+    return -angle_weight_ * (n[0] * n[0] + n[2] * n[2]) - 0.05 * (n[1] * n[1] + n[3] * n[3]);
 }
 
 bool BalanceTask::terminal(const TaskState&) const noexcept { return false; }

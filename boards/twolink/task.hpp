@@ -6,6 +6,9 @@
 //   control step 0.05 s, 3 s trials, s0 = [eta1, 0, eta2, 0] with eta uniform in [0, 2 pi)
 //   (wrapped to [-pi, pi)); r = -5 th1^2 - 0.05 thd1^2 - 5 th2^2 - 0.05 thd2^2 on s_next;
 //   no terminal state.
+// "twolink-grl": the same with the angles weighted 1 (BalanceConfig::angle_weight), as the
+//   authors' own code computes it (grl, TwoLinkManipulatorBalancingTask::evaluate): only that
+//   weight reproduces Table II's two-link end performance (docs/RESULTS.md).
 //
 // "twolink-pickplace" (Section V-B2, same Table I row): move from the pick position
 //   s0 = [-pi/4, 0, pi/4, 0] to the place position p = [pi/4, 0, -pi/4, 0].
@@ -18,9 +21,15 @@
 
 namespace rtdyna::boards::twolink {
 
+struct BalanceConfig {
+    const char* name = "twolink";
+    double angle_weight = 5.0;  // on theta1^2 and theta2^2; 5 as printed in Section V-A2
+    Config plant{};
+};
+
 class BalanceTask final : public boards::Task {
 public:
-    explicit BalanceTask(const Config& plant = {}) noexcept;
+    explicit BalanceTask(const BalanceConfig& c = {}) noexcept;
     const TaskSpec& spec() const noexcept override { return spec_; }
     const boards::Plant& plant() const noexcept override { return plant_; }
     TaskState start(rt::Rng& rng) const noexcept override;
@@ -30,6 +39,7 @@ public:
 private:
     Plant plant_;
     TaskSpec spec_;
+    double angle_weight_;
 };
 
 struct PickPlaceConfig {

@@ -27,8 +27,9 @@ learner::StateVec to_learner(const boards::TaskState& s) noexcept {
     return t;
 }
 
-// Order: the four simulated tasks of Section V-A, then the real-world variants of V-B.
-constexpr std::size_t kTaskCount = 6;
+// Order: the four simulated tasks of Section V-A, the real-world variants of V-B, then
+// variants that test a reading of the paper (docs/plants.md).
+constexpr std::size_t kTaskCount = 7;
 
 struct Registry {
     boards::pendulum::SwingUpTask pendulum{"pendulum"};
@@ -37,9 +38,11 @@ struct Registry {
     boards::cartpole::SwingUpTask cartpole{};
     boards::pendulum::SwingUpTask pendulum_real{"pendulum-real"};
     boards::twolink::PickPlaceTask pickplace{};
+    boards::twolink::BalanceTask twolink_grl{{.name = "twolink-grl", .angle_weight = 1.0}};
     std::array<TaskEnvironment, kTaskCount> envs{TaskEnvironment{pendulum},       TaskEnvironment{twolink},
                                                  TaskEnvironment{cartdoublepole}, TaskEnvironment{cartpole},
-                                                 TaskEnvironment{pendulum_real},  TaskEnvironment{pickplace}};
+                                                 TaskEnvironment{pendulum_real},  TaskEnvironment{pickplace},
+                                                 TaskEnvironment{twolink_grl}};
     std::array<TaskEntry, kTaskCount> entries{};
 
     Registry() noexcept {

@@ -6,13 +6,14 @@ namespace rtdyna::fw::learn {
 
 namespace {
 // See docs/RESULTS.md ("Rise-time thresholds") for why each value.
-constexpr std::array<TaskSettings, 6> kSettings{{
+constexpr std::array<TaskSettings, 7> kSettings{{
     {"pendulum", -1000.0, 3000.0},
     {"pendulum-real", -1000.0, 3000.0},
     {"twolink", -250.0, 10000.0},
     {"twolink-pickplace", -250.0, 10000.0},
     {"cartdoublepole", 90.0, 10000.0},
     {"cartpole", -1000.0, 20000.0},
+    {"twolink-grl", -100.0, 20000.0},
 }};
 }  // namespace
 

@@ -68,6 +68,16 @@ TEST(TwoLinkTask, reward_at_known_states_and_no_terminal) {
     CHECK_FALSE(t.terminal(TaskState{3.0, 6.0, -3.0, -6.0}));
 }
 
+TEST(TwoLinkTask, the_grl_variant_weights_the_angles_one_and_keeps_the_rest) {
+    const twolink::BalanceTask printed;
+    const twolink::BalanceTask grl{{.name = "twolink-grl", .angle_weight = 1.0}};
+    STRCMP_EQUAL("twolink-grl", grl.spec().name);
+    DOUBLES_EQUAL(-1.0 - 0.05 * 4.0 - 0.25 - 0.05, grl.reward({}, 0, TaskState{1.0, 2.0, -0.5, 1.0}), 1e-12);
+    DOUBLES_EQUAL(printed.spec().gamma, grl.spec().gamma, 0.0);
+    DOUBLES_EQUAL(printed.spec().tile_width[0], grl.spec().tile_width[0], 0.0);
+    CHECK_EQUAL(printed.spec().action_count, grl.spec().action_count);
+}
+
 TEST_GROUP(PickPlaceTask){};
 
 TEST(PickPlaceTask, actions_are_a_quarter_of_the_maximum_torque) {

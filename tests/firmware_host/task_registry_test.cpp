@@ -20,7 +20,7 @@ TEST(TaskRegistry, every_task_is_found_by_its_name) {
         CHECK(e.plant != nullptr);
         CHECK(e.task != nullptr);
     }
-    CHECK_EQUAL(6u, fw::all_tasks().size());
+    CHECK_EQUAL(7u, fw::all_tasks().size());
     for (const char* n : {"pendulum", "twolink", "cartdoublepole", "cartpole", "pendulum-real", "twolink-pickplace"})
         CHECK_TEXT(fw::find_task(n) != nullptr, n);
 }
