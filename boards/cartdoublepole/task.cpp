@@ -35,7 +35,7 @@ BalanceTask::BalanceTask(const TaskConfig& c) noexcept : c_(c), plant_(c.plant) 
     // cfg/cart_double_pole/sarsa.yaml: every weight uniform in [20, 21]; the paper prints no
     // value). With +1 per step, Q = 0 is pessimistic: tried actions look better than untried
     // ones and exploration stops early. Measured (docs/RESULTS.md, 25 SARSA(lambda) runs): rise
-    // 6837 s (12/25 reached) with 0, 1974 s (25/25) with this, against Table II's 2424 s.
+    // 6837 s (12/25 reached) with 0, 1798 s (25/25) with this, against Table II's 2424 s.
     s.q_init = 20.0;
     s.q_init_spread = 1.0;
 }

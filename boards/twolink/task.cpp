@@ -35,9 +35,7 @@ void fill_common(TaskSpec& s, double t1, double t2) noexcept {
 
 BalanceTask::BalanceTask(const BalanceConfig& c) noexcept : plant_(c.plant), angle_weight_(c.angle_weight) {
     spec_.name = c.name;
-    spec_.summary = c.angle_weight == 5.0
-                        ? "two-link manipulator (V-A2): horizontal arm, balance straight from a random pose, 3 s trials"
-                        : "two-link manipulator (V-A2) with the angles weighted 1 in the reward, as the authors' grl code";
+    spec_.summary = c.summary;
     fill_common(spec_, 1.5, 1.0);
     spec_.terminal_penalty = 0.0;  // no terminal state
 }

@@ -23,6 +23,7 @@ namespace rtdyna::boards::twolink {
 
 struct BalanceConfig {
     const char* name = "twolink";
+    const char* summary = "two-link manipulator (V-A2): horizontal arm, balance straight from a random pose, 3 s trials";
     double angle_weight = 5.0;  // on theta1^2 and theta2^2; 5 as printed in Section V-A2
     Config plant{};
 };

@@ -38,7 +38,10 @@ struct Registry {
     boards::cartpole::SwingUpTask cartpole{};
     boards::pendulum::SwingUpTask pendulum_real{"pendulum-real"};
     boards::twolink::PickPlaceTask pickplace{};
-    boards::twolink::BalanceTask twolink_grl{{.name = "twolink-grl", .angle_weight = 1.0}};
+    boards::twolink::BalanceTask twolink_grl{
+        {.name = "twolink-grl",
+         .summary = "two-link manipulator (V-A2), the reward's angles weighted 1 as in the authors' grl code",
+         .angle_weight = 1.0}};
     std::array<TaskEnvironment, kTaskCount> envs{TaskEnvironment{pendulum},       TaskEnvironment{twolink},
                                                  TaskEnvironment{cartdoublepole}, TaskEnvironment{cartpole},
                                                  TaskEnvironment{pendulum_real},  TaskEnvironment{pickplace},
