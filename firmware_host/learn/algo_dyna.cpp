@@ -57,6 +57,7 @@ struct Opts {
     double calibrate_s = 1.5;
     long capacity = 100000;
     double eps = 0.5;
+    double plan_alpha_scale = 0.1;  // Section VI: planning alpha = agent alpha / 10
     std::string cpus;
 } opts;
 
@@ -93,6 +94,7 @@ std::string check() {
         return "--threads must be in [1, 32] (got " + std::to_string(opts.threads) + ")";
     if (opts.capacity < 100) return "--model-capacity must be >= 100";
     if (!(opts.eps >= 0)) return "--knn-eps must be >= 0";
+    if (!(opts.plan_alpha_scale >= 0 && opts.plan_alpha_scale <= 1)) return "--plan-alpha-scale must be in [0, 1]";
     if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
     std::vector<long> c;
     std::string err;
@@ -113,6 +115,7 @@ DynaConfig config_for(const RunContext& ctx) {
     c.seed = ctx.seed ^ 0xD1B54A32D192ED03ull;
     c.lwr.capacity = static_cast<std::size_t>(opts.capacity);
     c.lwr.eps = static_cast<float>(opts.eps);
+    c.alpha_scale = opts.plan_alpha_scale;
     if (!opts.cpus.empty()) {
         std::vector<long> v;
         std::string err;
@@ -259,6 +262,10 @@ void add_options(CLI::App& run) {
         ->group(g)
         ->capture_default_str();
     run.add_option("--model-capacity", opts.capacity, "dyna: transitions the model can hold")
+        ->group(g)
+        ->capture_default_str();
+    run.add_option("--plan-alpha-scale", opts.plan_alpha_scale,
+                   "dyna: planning alpha as a fraction of the agent's (Section VI: 0.1)")
         ->group(g)
         ->capture_default_str();
     run.add_option("--knn-eps", opts.eps, "dyna: approximate kNN search epsilon (0 = exact)")
