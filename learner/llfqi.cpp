@@ -67,12 +67,8 @@ public:
     ~Llfqi() override { stop(); }
 
     const char* name() const noexcept override { return "llfqi"; }
-    // Agent thread: a read-side section like step()'s (free timing may switch slots meanwhile).
-    void action_values(const StateVec& s, double* q) noexcept override {
-        const Slot& sl = enter(agent_epoch());
-        evaluate(s, sl.tree.get(), probe_, q);
-        leave(agent_epoch());
-    }
+    // Agent thread.
+    void action_values(const StateVec& s, double* q) noexcept override { evaluate_published(s, probe_, q); }
     std::size_t samples() const noexcept override { return store_.size(); }
     double target_value(std::size_t j) const noexcept override {
         return j < cfg_.capacity ? values_[j].load(std::memory_order_relaxed) : 0.0;
@@ -103,8 +99,7 @@ public:
             const StoreError e = store_.append(t[j]);
             if (e != StoreError::ok)
                 return fail("sample " + std::to_string(j) + " refused by the store: " + to_string(e));
-            if (t[j].r < r_min_.load(std::memory_order_relaxed)) r_min_.store(t[j].r, std::memory_order_relaxed);
-            if (t[j].r > r_max_.load(std::memory_order_relaxed)) r_max_.store(t[j].r, std::memory_order_relaxed);
+            note_reward(t[j].r);
             values_[j].store(v[j], std::memory_order_relaxed);
         }
         ready_.store(n, std::memory_order_release);
@@ -141,9 +136,7 @@ public:
         ++stats_.episodes;
         s_ = s0;
         double q[kMaxActions];
-        const Slot& sl = enter(agent_epoch());
-        evaluate(s0, sl.tree.get(), next_, q);
-        leave(agent_epoch());
+        evaluate_published(s0, next_, q);
         a_ = choose(q, test_ ? 0.0 : p_.epsilon, rng);
         return a_;
     }
@@ -151,9 +144,7 @@ public:
     int step(double r, const StateVec& s_next, bool terminal, rt::Rng& rng) noexcept override {
         ++stats_.control_steps;
         double q[kMaxActions] = {};
-        const Slot& sl = enter(agent_epoch());
-        if (!terminal) evaluate(s_next, sl.tree.get(), next_, q);  // lines 6-8
-        leave(agent_epoch());
+        if (!terminal) evaluate_published(s_next, next_, q);  // lines 6-8
         if (!test_) {
             Transition t;
             t.s = s_;
@@ -280,6 +271,19 @@ private:
             q[a] = value(caches[a]);
         }
     }
+    // Agent thread: evaluate() on the published tree, inside a read-side section (free timing
+    // may switch slots meanwhile; see rebuild_loop()).
+    void evaluate_published(const StateVec& s, Cache* caches, double* q) noexcept {
+        const Slot& sl = enter(agent_epoch());
+        evaluate(s, sl.tree.get(), caches, q);
+        leave(agent_epoch());
+    }
+
+    // Agent thread (or import before start()): widen the reward range that bounds target().
+    void note_reward(double r) noexcept {
+        if (r < r_min_.load(std::memory_order_relaxed)) r_min_.store(r, std::memory_order_relaxed);
+        if (r > r_max_.load(std::memory_order_relaxed)) r_max_.store(r, std::memory_order_relaxed);
+    }
 
     // Σ_a' π(s', a') Q̂(s', a') for the ε-greedy policy of Eq. 2 (ties share the greedy mass).
     double expected(const double* q, double eps) const noexcept {
@@ -325,8 +329,7 @@ private:
     // rebuild_loop()). Row j becomes readable by the evaluators with ready_ = j + 1 (release).
     void add_sample(const Transition& t, const double* q) noexcept {
         if (store_.append(t) != StoreError::ok) return;  // full or invalid: counted by the store
-        if (t.r < r_min_.load(std::memory_order_relaxed)) r_min_.store(t.r, std::memory_order_relaxed);
-        if (t.r > r_max_.load(std::memory_order_relaxed)) r_max_.store(t.r, std::memory_order_relaxed);
+        note_reward(t.r);
         const std::size_t j = store_.size() - 1;
         for (int b = 0; b < buffers_; ++b) {
             Cache* dst = &slots_[b].caches[j * static_cast<std::size_t>(n_actions_)];

@@ -193,15 +193,20 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
         }
         if (!llfqi) return fail(2, "LLFQI setup: " + err);
         // Before start(): the saved samples and targets, then one inline rebuild (llfqi.hpp).
-        // The decoder guarantees one target per transition in an llfqi file (TargetsMismatch).
-        if (resumed && !resumed->targets)
-            return fail(2, "checkpoint " + cfg.run.resume + ": TargetsMismatch: no LLFQI targets (refused; the file is "
-                           "left as it is)");
+        // check_compatible admitted only an llfqi file, and the decoder refuses an llfqi file
+        // without one target per transition (TargetsMismatch): resumed->targets is there.
         if (resumed && !llfqi->import_samples(resumed->transitions.data(), resumed->targets->data(),
                                               resumed->transitions.size(), &err))
             return fail(2, "checkpoint " + cfg.run.resume + ": LlfqiImportFailed: " + err +
                                " (refused; the file is left as it is)");
     }
+    // Planning (DYNA) or evaluation (LLFQI) updates so far. THREAD: any (relaxed loads); the
+    // control thread gets the same function and context through CycleDeps.
+    uint64_t (*const updates_fn)(const void*) noexcept = dyna ? &dyna_updates : llfqi ? &llfqi_updates : nullptr;
+    const void* const updates_ctx = dyna ? static_cast<const void*>(dyna.get()) : llfqi.get();
+    const auto planning_updates = [updates_fn, updates_ctx]() noexcept {
+        return updates_fn ? updates_fn(updates_ctx) : uint64_t{0};
+    };
 
     // --- Rig ------------------------------------------------------------------------------------
     Rig rig;
@@ -217,14 +222,10 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     lc.progress = hooks.out;
     lc.best_effort = cfg.run.best_effort;
     lc.write_cycles = hooks.write_cycles;
-    learner::Dyna* dyna_ptr = dyna.get();
     std::unique_ptr<rt::PeriodicLoop> loop;
     const rt::PeriodicLoop* loop_ptr = nullptr;
     ProgressSources ps;
-    const learner::LlfqiAgent* llfqi_ptr = llfqi.get();
-    ps.planning_updates = [dyna_ptr, llfqi_ptr] {
-        return dyna_ptr ? dyna_ptr->stats().planning_updates : llfqi_ptr ? llfqi_ptr->evaluator_updates() : uint64_t{0};
-    };
+    ps.planning_updates = planning_updates;
     ps.overruns = [&loop_ptr] { return loop_ptr ? loop_ptr->stats().overruns : uint64_t{0}; };
     Logger logger(lc, ps);
     if (!logger.error().empty()) return fail(2, logger.error());
@@ -239,8 +240,8 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     deps.logger = &logger;
     deps.stop = hooks.stop;
     deps.zeroed = hooks.zeroed;
-    deps.planning_updates = dyna ? &dyna_updates : llfqi ? &llfqi_updates : nullptr;
-    deps.planning_ctx = dyna ? static_cast<const void*>(dyna.get()) : llfqi.get();
+    deps.planning_updates = updates_fn;
+    deps.planning_ctx = updates_ctx;
     deps.virtual_reset = true;  // falls back to the reset controller when the board refuses
     CycleParams cp;
     cp.ticks_per_step = static_cast<int>(step_ns / tick_ns);
@@ -327,20 +328,18 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
         ck.meta.episodes = base_episodes + cc.episodes.load(std::memory_order_relaxed);
         ck.meta.test_trials = base_tests + cc.test_trials.load(std::memory_order_relaxed);
         ck.meta.cycles = base_cycles + cc.steps.load(std::memory_order_relaxed);
-        ck.meta.planning_updates =
-            base_updates + (dyna ? dyna->stats().planning_updates : llfqi ? llfqi->evaluator_updates() : 0);
+        ck.meta.planning_updates = base_updates + planning_updates();
         ck.meta.elapsed_s = base_elapsed + static_cast<double>(cyc->elapsed_ns()) * 1e-9;
         ck.meta.last_test_return = cc.last_test_return.load(std::memory_order_relaxed);
         ck.meta.seed = cfg.run.seed;
         ck.meta.written_unix_s = static_cast<int64_t>(std::time(nullptr));
-        if (!llfqi_run) {
-            ck.weights.resize(table->size());
-            table->save(ck.weights.data());
-        }
         if (llfqi) {
             // Published rows and relaxed loads of their targets, while the agent runs (llfqi.hpp).
             ck.targets.emplace();
             llfqi->export_samples(ck.transitions, *ck.targets);
+        } else {
+            ck.weights.resize(table->size());
+            table->save(ck.weights.data());
         }
         if (dyna) {
             // Rows below size() are immutable once appended (TransitionStore's contract).
@@ -400,7 +399,7 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     s.episodes = cc.episodes.load();
     s.test_trials = cc.test_trials.load();
     s.cycles = cc.ticks.load();
-    const uint64_t updates = dyna ? dyna->stats().planning_updates : llfqi ? llfqi->evaluator_updates() : 0;
+    const uint64_t updates = planning_updates();
     const uint64_t steps = cc.steps.load();
     s.updates_per_s = s.duration_s > 0 ? static_cast<double>(updates) / s.duration_s : 0.0;
     s.k_per_step = steps ? static_cast<double>(updates) / static_cast<double>(steps) : 0.0;

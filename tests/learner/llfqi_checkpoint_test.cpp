@@ -18,15 +18,23 @@ namespace {
 using testing::constant_cost_problem;
 
 std::unique_ptr<LlfqiAgent> make(const Problem& p, std::size_t capacity = 4000) {
-    LlfqiConfig cfg;
-    cfg.timing = LlfqiTiming::inline_;
+    LlfqiConfig cfg = testing::llfqi_test_config(LlfqiTiming::inline_, capacity);
     cfg.k_per_step = 200;
-    cfg.capacity = capacity;
-    cfg.knn_eps = 0.0f;
     std::string err;
     auto a = make_llfqi(p, cfg, &err);
     CHECK_TRUE_TEXT(a != nullptr, err.c_str());
     return a;
+}
+
+// The agent's samples and their targets, as a checkpoint takes them.
+struct Exported {
+    std::vector<Transition> t;
+    std::vector<float> v;
+};
+Exported exported(const LlfqiAgent& agent) {
+    Exported e;
+    agent.export_samples(e.t, e.v);
+    return e;
 }
 
 using testing::drive;
@@ -38,9 +46,7 @@ TEST(LlfqiCheckpoint, export_holds_every_sample_with_its_current_target) {
     const Problem p = constant_cost_problem();
     auto agent = make(p);
     drive(*agent, p, 600, 3);
-    std::vector<Transition> t;
-    std::vector<float> v;
-    agent->export_samples(t, v);
+    auto [t, v] = exported(*agent);
     LONGS_EQUAL(agent->samples(), t.size());
     LONGS_EQUAL(t.size(), v.size());
     CHECK(t.size() > 500);
@@ -54,9 +60,7 @@ TEST(LlfqiCheckpoint, an_imported_agent_answers_from_the_saved_targets_before_an
     const Problem p = constant_cost_problem();
     auto first = make(p);
     drive(*first, p, 1500, 3);  // converged: Q = -10 everywhere
-    std::vector<Transition> t;
-    std::vector<float> v;
-    first->export_samples(t, v);
+    auto [t, v] = exported(*first);
 
     auto second = make(p);
     std::string err;
@@ -74,9 +78,7 @@ TEST(LlfqiCheckpoint, an_imported_agent_answers_from_the_saved_targets_before_an
     // And it keeps learning from there: new samples append after the imported ones.
     drive(*second, p, 100, 4);
     CHECK(second->samples() > t.size());
-    std::vector<Transition> t2;
-    std::vector<float> v2;
-    second->export_samples(t2, v2);
+    const std::vector<Transition> t2 = exported(*second).t;
     for (std::size_t j = 0; j < t.size(); ++j) CHECK(t2[j].s == t[j].s);
 }
 
@@ -84,9 +86,7 @@ TEST(LlfqiCheckpoint, import_refuses_a_used_agent_too_many_samples_and_a_non_fin
     const Problem p = constant_cost_problem();
     auto used = make(p);
     drive(*used, p, 60, 3);
-    std::vector<Transition> t;
-    std::vector<float> v;
-    used->export_samples(t, v);
+    auto [t, v] = exported(*used);
     std::string err;
     CHECK_FALSE(used->import_samples(t.data(), v.data(), t.size(), &err));
     CHECK(err.find("fresh") != std::string::npos);

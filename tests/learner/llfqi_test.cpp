@@ -20,12 +20,9 @@ namespace {
 using testing::constant_cost_problem;
 
 std::unique_ptr<LlfqiAgent> make(const Problem& p, LlfqiTiming timing, uint64_t k, int threads = 1, uint64_t seed = 1) {
-    LlfqiConfig cfg;
-    cfg.timing = timing;
+    LlfqiConfig cfg = testing::llfqi_test_config(timing);
     cfg.k_per_step = k;
     cfg.evaluators = threads;
-    cfg.capacity = 4000;
-    cfg.knn_eps = 0.0f;
     cfg.seed = seed;
     std::string err;
     auto a = make_llfqi(p, cfg, &err);
@@ -158,11 +155,8 @@ double extra(const AgentStats& s, const char* name) {
 
 TEST(Llfqi, free_timing_rebuilds_on_its_own_thread_while_the_agent_allocates_nothing) {
     const Problem p = constant_cost_problem();
-    LlfqiConfig cfg;
-    cfg.timing = LlfqiTiming::free;
+    LlfqiConfig cfg = testing::llfqi_test_config(LlfqiTiming::free);
     cfg.evaluators = 2;
-    cfg.capacity = 4000;
-    cfg.knn_eps = 0.0f;
     cfg.rebuild_every_s = p.control_step_s;  // one new sample of experience...
     cfg.rebuild_fraction = 0.1;              // ... and a tenth more rows: a rebuild every 200 steps
     std::string err;
@@ -232,11 +226,8 @@ TEST(Llfqi, samples_appended_during_a_rebuild_reach_the_published_buffer) {
     // appending: those rows were fitted on the first tree, and must be in the buffer that is
     // published, with no later rebuild to repair them.
     const Problem p = constant_cost_problem();
-    LlfqiConfig cfg;
-    cfg.timing = LlfqiTiming::free;
+    LlfqiConfig cfg = testing::llfqi_test_config(LlfqiTiming::free, 1000);
     cfg.evaluators = 1;
-    cfg.capacity = 1000;
-    cfg.knn_eps = 0.0f;
     cfg.rebuild_every_s = p.control_step_s;
     cfg.rebuild_fraction = 1.0;
     cfg.publish_delay_us = 30000;

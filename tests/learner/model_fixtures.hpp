@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "learner/agent.hpp"
+#include "learner/llfqi.hpp"
 #include "learner/problem.hpp"
 #include "rt/rng.hpp"
 
@@ -71,6 +72,16 @@ inline std::vector<int> drive(Agent& agent, const Problem& p, int steps, uint64_
     agent.end_episode(true);
     agent.stop();
     return actions;
+}
+
+// LLFQI as the tests build it: the given timing, room for `capacity` samples, exact kNN (so a
+// result does not depend on the tree's shape); everything else LlfqiConfig's defaults.
+inline LlfqiConfig llfqi_test_config(LlfqiTiming timing, std::size_t capacity = 4000) {
+    LlfqiConfig c;
+    c.timing = timing;
+    c.capacity = capacity;
+    c.knn_eps = 0.0f;
+    return c;
 }
 
 }  // namespace rtdyna::learner::testing
