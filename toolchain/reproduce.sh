@@ -22,6 +22,7 @@ DIR=${DIR:-results/table2}
 RUNS=${RUNS:-25}
 JOBS=${JOBS:-2}
 NOTE=${NOTE:-}
+COMMAND=${COMMAND:-}  # how the report says it was produced (default: the make reproduce line)
 MD=${MD:-docs/RESULTS.md}
 FIGURES=${FIGURES:-docs/figures}
 PROGRESS_EVERY=${PROGRESS_EVERY:-60}
@@ -47,5 +48,5 @@ prev=$(cat "$DIR/elapsed_s" 2>/dev/null || echo 0)
 total=$(( prev + $(date +%s) - start ))
 echo "$total" > "$DIR/elapsed_s"
 "$BIN" report "$DIR" --md "$MD" --figures "$FIGURES" --elapsed "$total" --cores "$(nproc)" \
-    --note "$NOTE" --command "make reproduce RUNS=$RUNS JOBS=$JOBS${*:+ PLAN_ARGS='$*'}"
+    --note "$NOTE" --command "${COMMAND:-make reproduce RUNS=$RUNS JOBS=$JOBS${*:+ PLAN_ARGS='$*'}}"
 exit "$status"

@@ -30,6 +30,7 @@ namespace {
 struct PlanOpts {
     PlanConfig cfg;
     std::string rows, tasks, fig6_k;
+    std::string twolink_reward = "grl";
     std::string max_time;
     bool all = false, progress = false, count = false;
     int jobs = 1;
@@ -98,6 +99,9 @@ int plan_command() {
     }
     c.rows = split(po.rows);
     c.tasks = split(po.tasks);
+    if (po.twolink_reward == "grl") c.twolink_task = "twolink-grl";
+    else if (po.twolink_reward == "printed") c.twolink_task = "twolink";
+    else return fail("plan", "--twolink-reward must be grl or printed, not '" + po.twolink_reward + "'");
     for (const std::string& t : c.tasks)
         if (std::find(kTable2Tasks.begin(), kTable2Tasks.end(), t) == kTable2Tasks.end())
             return fail("plan", "unknown task '" + t + "' (Table II has pendulum, twolink, cartdoublepole, cartpole)");
@@ -247,6 +251,10 @@ void add_reproduction_commands(CLI::App& app) {
                   "rows, comma-separated (default all): sarsa, dyna, llfqi, dyna-single, sogp, dyna-mean, "
                   "dyna-current, dyna-random, dyna-known, fig6-lwr-K<k>, fig6-perfect-K<k>, or 'table2' / 'fig6'");
     p->add_option("--tasks", po.tasks, "tasks, comma-separated (default the four of Table II)");
+    p->add_option("--twolink-reward", po.twolink_reward,
+                  "two-link column's reward: grl (angles weighted 1, task twolink-grl, as the authors' code; "
+                  "reproduces Table II's SARSA) or printed (Eq. 28's weight 5, task twolink)")
+        ->capture_default_str();
     p->add_option("--fig6-k", po.fig6_k, "Figure 6's K values, comma-separated")->default_str("100,300,1000,3000,10000");
     p->add_flag("--all", po.all, "print finished runs too");
     p->add_flag("--progress", po.progress, "print one line: runs done / total and the time left");

@@ -45,12 +45,6 @@ const PaperRow kPaper[] = {
     {"pilco", "PILCO* (quoted from the paper)", {{9.9, 5.0, -832, 50}, {X, X, X, X}, {16.5, 1.5, 100.5, 0.7}, {37.0, 14, -418, 32}}},
 };
 
-int task_index(const std::string& task) {
-    for (std::size_t i = 0; i < kTable2Tasks.size(); ++i)
-        if (kTable2Tasks[i] == task) return static_cast<int>(i);
-    return -1;
-}
-
 const PaperRow* paper_row(const std::string& id) {
     for (const PaperRow& r : kPaper)
         if (id == r.id) return &r;
@@ -101,6 +95,20 @@ std::string read_text(const fs::path& p, bool* ok) {
 const char* kFig7Rows[] = {"sarsa", "dyna", "llfqi", "dyna-single"};
 
 }  // namespace
+
+int task_index(const std::string& task) {
+    if (task == "twolink-grl") return 1;
+    for (std::size_t i = 0; i < kTable2Tasks.size(); ++i)
+        if (kTable2Tasks[i] == task) return static_cast<int>(i);
+    return -1;
+}
+
+std::string column_task(const std::vector<RunFile>& runs, const std::string& column) {
+    if (column == "twolink")
+        for (const RunFile& r : runs)
+            if (r.task == "twolink-grl") return r.task;
+    return column;
+}
 
 std::optional<PaperEntry> paper_value(const std::string& row_id, const std::string& task) {
     const PaperRow* r = paper_row(row_id);
@@ -170,7 +178,8 @@ std::vector<PlannedRun> plan_runs(const PlanConfig& cfg) {
     std::vector<PlannedRun> out;
     for (const SweepRow& row : sweep_rows(cfg)) {
         const int runs = (!row.table2 && cfg.fig6_runs > 0) ? cfg.fig6_runs : cfg.runs;
-        for (const std::string& task : row.tasks)
+        for (const std::string& column : row.tasks) {
+            const std::string task = column == "twolink" ? cfg.twolink_task : column;
             for (int i = 0; i < runs; ++i) {
                 PlannedRun r;
                 r.row = row.id;
@@ -200,6 +209,7 @@ std::vector<PlannedRun> plan_runs(const PlanConfig& cfg) {
                 r.command = c;
                 out.push_back(r);
             }
+        }
     }
     return out;
 }
@@ -344,8 +354,13 @@ std::string table2_markdown(const std::vector<RunFile>& runs, const ReportMeta& 
          "optimistic). A CI of 0 means one run. Thresholds and statistics: the section \"How learning "
          "experiments are measured\" above (learner/statistics.hpp, task_settings.cpp).\n\n";
     o << "| row |";
+    std::vector<std::string> tasks;  // the task that fills each column
+    for (const std::string& column : kTable2Tasks) tasks.push_back(column_task(runs, column));
     const char* names[] = {"pendulum swing-up", "two-link manipulator", "cart-double-pole", "cart-pole swing-up"};
-    for (const char* n : names) o << " " << n << " rise (s) | " << n << " end perf |";
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+        const std::string n = std::string(names[i]) + (tasks[i] == "twolink-grl" ? " (`twolink-grl`)" : "");
+        o << " " << n << " rise (s) | " << n << " end perf |";
+    }
     o << "\n|---|";
     for (int i = 0; i < 4; ++i) o << "---|---|";
     o << "\n";
@@ -367,7 +382,7 @@ std::string table2_markdown(const std::vector<RunFile>& runs, const ReportMeta& 
             label += " (paper: 14 threads; ours: the plan's `--threads`, see the note)";
         }
         o << "| " << label << (any ? "" : " (not run)") << " |";
-        for (const std::string& task : kTable2Tasks) {
+        for (const std::string& task : tasks) {
             const auto paper = paper_value(id, task);
             const CellStats c = cell_stats(runs, id, task);
             for (int col = 0; col < 2; ++col) {
@@ -538,7 +553,8 @@ std::vector<std::string> write_figures(const std::vector<RunFile>& runs, const s
         }
     }
     // ---- Figure 7 ----
-    for (const std::string& task : kTable2Tasks) {
+    for (const std::string& column : kTable2Tasks) {
+        const std::string task = column_task(runs, column);
         std::string plot;
         double ymin = INFINITY, ymax = -INFINITY;  // of the means: a 2-run band (t = 12.7) would swamp the plot
         const char* colors[] = {"rgb '#1f77b4'", "rgb '#d62728'", "rgb '#2ca02c'", "rgb '#9467bd'"};

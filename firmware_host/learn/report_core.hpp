@@ -22,7 +22,12 @@
 
 namespace rtdyna::fw::learn {
 
+// Table II's four columns, by the task that fills them. The two-link column can be filled by
+// `twolink` (Eq. 28's printed angle weight 5) or `twolink-grl` (weight 1, as the authors' code
+// computes it, which reproduces Table II's SARSA(λ) end performance: docs/RESULTS.md).
 inline const std::vector<std::string> kTable2Tasks = {"pendulum", "twolink", "cartdoublepole", "cartpole"};
+// The column a task fills (-1: none).
+int task_index(const std::string& task);
 
 // A published Table II cell (mean, 95 % CI half-width); absent where the paper has a blank.
 struct PaperCell {
@@ -55,7 +60,8 @@ struct PlanConfig {
     std::map<std::string, double> max_time_by_row;  // per-row caps (win over max_time_s)
     int threads = 1;            // P for the parallel rows (our core count for planning)
     std::vector<std::string> rows;   // row ids to include (empty: all)
-    std::vector<std::string> tasks;  // tasks to include (empty: all four)
+    std::vector<std::string> tasks;  // columns to include (kTable2Tasks names; empty: all four)
+    std::string twolink_task = "twolink-grl";  // the task that fills the two-link column
     std::vector<long> fig6_k = {100, 300, 1000, 3000, 10000};
     bool sogp_available = false;     // `--model sogp` exists in this build
 };
@@ -105,6 +111,10 @@ struct CellStats {
 };
 // Statistics of the runs of one (row, task), with the task's rise threshold (task_settings).
 CellStats cell_stats(const std::vector<RunFile>& runs, const std::string& row, const std::string& task);
+
+// The task whose runs fill `column` (a kTable2Tasks entry) in the report: `twolink-grl` when any
+// run of it exists, else the column's own name.
+std::string column_task(const std::vector<RunFile>& runs, const std::string& column);
 
 // True when [a.mean ± a.ci] and [b.mean ± b.ci] overlap (a CI of 0 is a point).
 bool ci_overlap(double m1, double c1, double m2, double c2) noexcept;

@@ -215,3 +215,39 @@ TEST(LearnPlan, learning_curve_band_is_over_runs_on_a_log_grid) {
     for (const BandPoint& p : band) CHECK(p.lo <= p.mean && p.mean <= p.hi);
     CHECK(band[1].t > band[0].t);
 }
+
+TEST(LearnPlan, two_link_column_runs_the_grl_reward_unless_the_printed_one_is_asked) {
+    PlanConfig c;
+    c.dir = dir;
+    c.runs = 1;
+    c.rows = {"sarsa"};
+    c.tasks = {"twolink"};
+    std::vector<PlannedRun> runs = plan_runs(c);
+    LONGS_EQUAL(1, runs.size());
+    CHECK_EQUAL("twolink-grl", runs[0].task);
+    CHECK(runs[0].command.find("--task twolink-grl ") != std::string::npos);
+    CHECK(runs[0].stem.find("/sarsa/twolink-grl/") != std::string::npos);
+    c.twolink_task = "twolink";
+    runs = plan_runs(c);
+    CHECK_EQUAL("twolink", runs[0].task);
+    CHECK(runs[0].command.find("--task twolink ") != std::string::npos);
+}
+
+TEST(LearnPlan, report_fills_the_two_link_column_from_twolink_grl_runs_against_the_papers_cell) {
+    // twolink-grl's threshold is -100: these curves pass it at t = 500 and 700.
+    for (int seed : {1, 2}) {
+        const double rise = seed == 1 ? 500 : 700;
+        write_run(dir, "sarsa", "twolink-grl", seed,
+                  {{rise / 2, -400}, {rise, -90}, {rise * 1.5, -80}, {rise * 2, -78}, {rise * 3, -77}});
+    }
+    const std::vector<RunFile> runs = load_results(dir);
+    CHECK_EQUAL("twolink-grl", column_task(runs, "twolink"));
+    CHECK_EQUAL("cartpole", column_task(runs, "cartpole"));
+    LONGS_EQUAL(1, task_index("twolink-grl"));
+    const std::string md = table2_markdown(runs, ReportMeta{});
+    CHECK(md.find("two-link manipulator (`twolink-grl`) rise (s)") != std::string::npos);
+    const std::size_t row = md.find("| SARSA(λ)");
+    const std::string line = md.substr(row, md.find('\n', row) - row);
+    CHECK(line.find("**600 (") != std::string::npos);  // mean of 500 and 700
+    CHECK(line.find("4242 (439)") != std::string::npos);  // the paper's two-link cell beside it
+}
