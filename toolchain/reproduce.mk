@@ -27,6 +27,7 @@ REDUCED_STAGES := \
 reproduce-reduced: $(BUILD)/bin/learn
 	@for stage in $(REDUCED_STAGES); do \
 	    LEARN=$(BUILD)/bin/learn DIR=$(REDUCED_DIR) RUNS=2 JOBS=$(JOBS) NOTE="$(REDUCED_NOTE)" \
+	        NOTES_FILE=docs/table2-reduced-notes.md \
 	        COMMAND="make reproduce-reduced JOBS=$(JOBS) (stages: toolchain/reproduce.mk)" \
 	        toolchain/reproduce.sh $$stage || exit $$?; \
 	done

@@ -22,6 +22,7 @@ DIR=${DIR:-results/table2}
 RUNS=${RUNS:-25}
 JOBS=${JOBS:-2}
 NOTE=${NOTE:-}
+NOTES_FILE=${NOTES_FILE:-}  # markdown appended below the generated table (the reading of a sweep)
 COMMAND=${COMMAND:-}  # how the report says it was produced (default: the make reproduce line)
 MD=${MD:-docs/RESULTS.md}
 FIGURES=${FIGURES:-docs/figures}
@@ -48,5 +49,5 @@ prev=$(cat "$DIR/elapsed_s" 2>/dev/null || echo 0)
 total=$(( prev + $(date +%s) - start ))
 echo "$total" > "$DIR/elapsed_s"
 "$BIN" report "$DIR" --md "$MD" --figures "$FIGURES" --elapsed "$total" --cores "$(nproc)" \
-    --note "$NOTE" --command "${COMMAND:-make reproduce RUNS=$RUNS JOBS=$JOBS${*:+ PLAN_ARGS='$*'}}"
+    --note "$NOTE" ${NOTES_FILE:+--notes-file "$NOTES_FILE"} --command "${COMMAND:-make reproduce RUNS=$RUNS JOBS=$JOBS${*:+ PLAN_ARGS='$*'}}"
 exit "$status"
