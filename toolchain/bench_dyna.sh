@@ -11,12 +11,13 @@ runs=${RUNS:-10}
 jobs=${JOBS:-1}
 seed=${SEED:-1}
 extra=${EXTRA:-}
-declare -A budget=([pendulum]=40 [cartdoublepole]=60 [twolink]=200 [cartpole]=600)
+declare -A budget=([pendulum]=40 [cartdoublepole]=60 [twolink]=200 [twolink-grl]=200 [cartpole]=600)
 for kv in ${MAX_TIME:-}; do budget[${kv%%=*}]=${kv#*=}; done
 # Table II: parallel DYNA (14 threads) rise (CI) end (CI); single-threaded DYNA rise end.
-declare -A paper=([pendulum]="14.9 2.0 -832 6.6" [twolink]="82.6 8.3 -65.7 5.6"
+# twolink-grl (the reward as the authors' code computes it) is compared with the two-link column.
+declare -A paper=([pendulum]="14.9 2.0 -832 6.6" [twolink]="82.6 8.3 -65.7 5.6" [twolink-grl]="82.6 8.3 -65.7 5.6"
   [cartdoublepole]="25.8 4.1 100.6 0.3" [cartpole]="342 25 -521 143")
-declare -A single=([pendulum]="34.7 -817" [twolink]="429 -70.2" [cartdoublepole]="182 99.7" [cartpole]="837 -635")
+declare -A single=([pendulum]="34.7 -817" [twolink]="429 -70.2" [twolink-grl]="429 -70.2" [cartdoublepole]="182 99.7" [cartpole]="837 -635")
 
 field() { sed -E "s/.*\"$2\": (null|-?[0-9.eE+-]+).*/\1/" "$1" | grep -v '^\[' | grep -v '^\]' | head -1; }
 start=$(date +%s)

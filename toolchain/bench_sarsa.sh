@@ -13,17 +13,19 @@ mkdir -p "$out"
 # Simulated learning time per run. The paper's SARSA(lambda) rise times are 1201, 4242, 2424 and
 # 11697 s; each budget leaves room for the rise plus the 10 end-performance trials (see
 # docs/RESULTS.md for what was cut).
-declare -A budget=([pendulum]=3000 [twolink]=10000 [cartdoublepole]=10000 [cartpole]=20000)
+declare -A budget=([pendulum]=3000 [twolink]=10000 [twolink-grl]=20000 [cartdoublepole]=10000 [cartpole]=20000)
 for kv in ${MAX_TIME:-}; do budget[${kv%%=*}]=${kv#*=}; done
 
 # Paper, Table II, SARSA(lambda): rise (CI) end (CI), 25 runs.
 declare -A paper=(
   [pendulum]="1201 106 -870 20"
   [twolink]="4242 439 -77.7 4.6"
+  [twolink-grl]="4242 439 -77.7 4.6"
   [cartdoublepole]="2424 227 95.0 1.5"
   [cartpole]="11697 765 -437 92")
 
-tasks=(pendulum twolink cartdoublepole cartpole)
+# twolink: Eq. 28's printed angle weight 5; twolink-grl: weight 1, as the authors' code (plants.md).
+tasks=(pendulum twolink twolink-grl cartdoublepole cartpole)
 start=$(date +%s)
 for t in "${tasks[@]}"; do
   echo "== $t: $runs runs, --max-time ${budget[$t]} s, --jobs $jobs"
