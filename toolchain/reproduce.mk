@@ -19,11 +19,11 @@ reproduce: $(BUILD)/bin/learn
 # Three stages into one folder, because a budget cap is per row, not per task (re-running any
 # stage skips its finished runs; each stage regenerates the report from every result so far).
 REDUCED_DIR := results/table2-reduced
-REDUCED_NOTE := Reduced reproduction: 2 runs per cell (3 per Figure 6 point), 1 planning thread, on a 2-core machine; simulated time capped per task: pendulum and cart-double-pole 60 s (LLFQI and single-threaded DYNA 120 s), two-link 200 s, cart-pole 300 s (known reward 150 s); SARSA the task budget
+REDUCED_NOTE := Reduced reproduction: 2 runs per cell (3 per Figure 6 point), 1 planning thread, on a 2-core machine; simulated time capped per task: pendulum and cart-double-pole 60 s (LLFQI and single-threaded DYNA 120 s), two-link 200 s (reward as the authors' code: twolink-grl), cart-pole 300 s (known reward 150 s); SARSA the task budget
 REDUCED_STAGES := \
     "--rows sarsa,dyna,llfqi,dyna-single,sogp,dyna-mean,dyna-current,dyna-random,dyna-known,fig6 --tasks pendulum,cartdoublepole --fig6-k 100,1000,3000,10000 --fig6-runs 3 --max-time 60,llfqi=120,dyna-single=120,sarsa=default" \
-    "--rows sarsa,dyna,dyna-mean,dyna-current,dyna-random,dyna-known --tasks twolink --max-time 200,sarsa=default" \
-    "--rows sarsa,dyna,dyna-known --tasks cartpole --max-time 300,dyna-known=150,sarsa=default"
+    "--rows sarsa,dyna,dyna-mean,dyna-current,dyna-random,dyna-known,llfqi,dyna-single --tasks twolink --max-time 200,sarsa=default" \
+    "--rows sarsa,dyna,dyna-known,llfqi,dyna-single --tasks cartpole --max-time 300,dyna-known=150,sarsa=default"
 reproduce-reduced: $(BUILD)/bin/learn
 	@for stage in $(REDUCED_STAGES); do \
 	    LEARN=$(BUILD)/bin/learn DIR=$(REDUCED_DIR) RUNS=2 JOBS=$(JOBS) NOTE="$(REDUCED_NOTE)" \
