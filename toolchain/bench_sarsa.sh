@@ -24,7 +24,7 @@ declare -A paper=(
   [cartdoublepole]="2424 227 95.0 1.5"
   [cartpole]="11697 765 -437 92")
 
-# twolink: Eq. 28's printed angle weight 5; twolink-grl: weight 1, as the authors' code (plants.md).
+# twolink: Section V-A2's printed angle weight 5; twolink-grl: weight 1, as the authors' code (plants.md).
 tasks=(pendulum twolink twolink-grl cartdoublepole cartpole)
 start=$(date +%s)
 for t in "${tasks[@]}"; do

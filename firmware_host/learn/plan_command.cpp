@@ -253,7 +253,7 @@ void add_reproduction_commands(CLI::App& app) {
     p->add_option("--tasks", po.tasks, "tasks, comma-separated (default the four of Table II)");
     p->add_option("--twolink-reward", po.twolink_reward,
                   "two-link column's reward: grl (angles weighted 1, task twolink-grl, as the authors' code; "
-                  "reproduces Table II's SARSA) or printed (Eq. 28's weight 5, task twolink)")
+                  "reproduces Table II's SARSA) or printed (Section V-A2's weight 5, task twolink)")
         ->capture_default_str();
     p->add_option("--fig6-k", po.fig6_k, "Figure 6's K values, comma-separated")->default_str("100,300,1000,3000,10000");
     p->add_flag("--all", po.all, "print finished runs too");

@@ -23,7 +23,7 @@
 namespace rtdyna::fw::learn {
 
 // Table II's four columns, by the task that fills them. The two-link column can be filled by
-// `twolink` (Eq. 28's printed angle weight 5) or `twolink-grl` (weight 1, as the authors' code
+// `twolink` (Section V-A2's printed angle weight 5) or `twolink-grl` (weight 1, as the authors' code
 // computes it, which reproduces Table II's SARSA(λ) end performance: docs/RESULTS.md).
 inline const std::vector<std::string> kTable2Tasks = {"pendulum", "twolink", "cartdoublepole", "cartpole"};
 // The column a task fills (-1: none).
