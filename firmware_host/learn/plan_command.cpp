@@ -99,7 +99,7 @@ int plan_command() {
     }
     c.rows = split(po.rows);
     c.tasks = split(po.tasks);
-    if (po.twolink_reward == "grl") c.twolink_task = "twolink-grl";
+    if (po.twolink_reward == "grl") c.twolink_task = kTwolinkGrl;
     else if (po.twolink_reward == "printed") c.twolink_task = "twolink";
     else return fail("plan", "--twolink-reward must be grl or printed, not '" + po.twolink_reward + "'");
     for (const std::string& t : c.tasks)

@@ -97,7 +97,7 @@ const char* kFig7Rows[] = {"sarsa", "dyna", "llfqi", "dyna-single"};
 }  // namespace
 
 int task_index(const std::string& task) {
-    if (task == "twolink-grl") return 1;
+    if (task == kTwolinkGrl) return 1;
     for (std::size_t i = 0; i < kTable2Tasks.size(); ++i)
         if (kTable2Tasks[i] == task) return static_cast<int>(i);
     return -1;
@@ -106,7 +106,7 @@ int task_index(const std::string& task) {
 std::string column_task(const std::vector<RunFile>& runs, const std::string& column) {
     if (column == "twolink")
         for (const RunFile& r : runs)
-            if (r.task == "twolink-grl") return r.task;
+            if (r.task == kTwolinkGrl) return r.task;
     return column;
 }
 
@@ -358,7 +358,7 @@ std::string table2_markdown(const std::vector<RunFile>& runs, const ReportMeta& 
     for (const std::string& column : kTable2Tasks) tasks.push_back(column_task(runs, column));
     const char* names[] = {"pendulum swing-up", "two-link manipulator", "cart-double-pole", "cart-pole swing-up"};
     for (std::size_t i = 0; i < tasks.size(); ++i) {
-        const std::string n = std::string(names[i]) + (tasks[i] == "twolink-grl" ? " (`twolink-grl`)" : "");
+        const std::string n = std::string(names[i]) + (tasks[i] == kTwolinkGrl ? std::string(" (`") + kTwolinkGrl + "`)" : "");
         o << " " << n << " rise (s) | " << n << " end perf |";
     }
     o << "\n|---|";

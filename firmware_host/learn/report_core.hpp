@@ -26,6 +26,7 @@ namespace rtdyna::fw::learn {
 // `twolink` (Section V-A2's printed angle weight 5) or `twolink-grl` (weight 1, as the authors' code
 // computes it, which reproduces Table II's SARSA(λ) end performance: docs/RESULTS.md).
 inline const std::vector<std::string> kTable2Tasks = {"pendulum", "twolink", "cartdoublepole", "cartpole"};
+inline constexpr const char* kTwolinkGrl = "twolink-grl";  // the other task of the two-link column
 // The column a task fills (-1: none).
 int task_index(const std::string& task);
 
@@ -61,7 +62,7 @@ struct PlanConfig {
     int threads = 1;            // P for the parallel rows (our core count for planning)
     std::vector<std::string> rows;   // row ids to include (empty: all)
     std::vector<std::string> tasks;  // columns to include (kTable2Tasks names; empty: all four)
-    std::string twolink_task = "twolink-grl";  // the task that fills the two-link column
+    std::string twolink_task = kTwolinkGrl;  // the task that fills the two-link column
     std::vector<long> fig6_k = {100, 300, 1000, 3000, 10000};
     bool sogp_available = false;     // `--model sogp` exists in this build
 };

@@ -44,6 +44,16 @@ std::vector<std::pair<double, double>> pendulum_curve(double rise) {
             {rise * 1.5, -900}, {rise * 2, -850}, {rise * 3, -840}};
 }
 
+// A plan of the SARSA(λ) row on one column.
+PlanConfig sarsa_plan(const std::string& dir, int runs, const std::string& column) {
+    PlanConfig c;
+    c.dir = dir;
+    c.runs = runs;
+    c.rows = {"sarsa"};
+    c.tasks = {column};
+    return c;
+}
+
 }  // namespace
 
 TEST_GROUP(LearnPlan) {
@@ -95,12 +105,7 @@ TEST(LearnPlan, follows_the_papers_blank_cells_and_per_row_time_caps) {
 }
 
 TEST(LearnPlan, skips_finished_runs_and_their_lines_guard_against_reruns) {
-    PlanConfig c;
-    c.dir = dir;
-    c.runs = 2;
-    c.rows = {"sarsa"};
-    c.tasks = {"pendulum"};
-    std::vector<PlannedRun> runs = plan_runs(c);
+    std::vector<PlannedRun> runs = plan_runs(sarsa_plan(dir, 2, "pendulum"));
     LONGS_EQUAL(2, runs.size());
     CHECK_FALSE(run_finished(runs[0]));
     write_run(dir, "sarsa", "pendulum", static_cast<int>(runs[0].seed), pendulum_curve(100));
@@ -217,11 +222,7 @@ TEST(LearnPlan, learning_curve_band_is_over_runs_on_a_log_grid) {
 }
 
 TEST(LearnPlan, two_link_column_runs_the_grl_reward_unless_the_printed_one_is_asked) {
-    PlanConfig c;
-    c.dir = dir;
-    c.runs = 1;
-    c.rows = {"sarsa"};
-    c.tasks = {"twolink"};
+    PlanConfig c = sarsa_plan(dir, 1, "twolink");
     std::vector<PlannedRun> runs = plan_runs(c);
     LONGS_EQUAL(1, runs.size());
     CHECK_EQUAL("twolink-grl", runs[0].task);
