@@ -64,8 +64,8 @@ TEST(Controller, the_control_thread_allocates_and_faults_nothing_over_10000_cycl
 
 TEST(Controller, learning_progresses_beyond_what_a_random_policy_reaches) {
     // Real time, the paper's 30 ms step: learn, test, three times (19 s). Two pairs would do on a
-    // quiet machine; on a loaded one a learning trial can end early in a fault (a plant state
-    // late), and the third pair keeps two full trials to learn from.
+    // quiet machine; on a loaded one a learning trial can end early in a fault, and the third
+    // pair keeps two full trials to learn from.
     Config c = base(dir);
     c.run.duration_s = 19.0;
     ControllerHooks h = quiet();
