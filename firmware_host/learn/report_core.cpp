@@ -358,7 +358,8 @@ std::string table2_markdown(const std::vector<RunFile>& runs, const ReportMeta& 
     for (const std::string& column : kTable2Tasks) tasks.push_back(column_task(runs, column));
     const char* names[] = {"pendulum swing-up", "two-link manipulator", "cart-double-pole", "cart-pole swing-up"};
     for (std::size_t i = 0; i < tasks.size(); ++i) {
-        const std::string n = std::string(names[i]) + (tasks[i] == kTwolinkGrl ? std::string(" (`") + kTwolinkGrl + "`)" : "");
+        // A column filled by another task than its own (two-link: twolink-grl) names that task.
+        const std::string n = names[i] + (tasks[i] != kTable2Tasks[i] ? " (`" + tasks[i] + "`)" : std::string());
         o << " " << n << " rise (s) | " << n << " end perf |";
     }
     o << "\n|---|";
