@@ -20,41 +20,102 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include <nanoflann.hpp>
 
 namespace rtdyna::learner {
 
-// Points: rows of `stride` floats, of which the first DIM are the coordinates; point i is row
-// rows[i] when a row list is given (a tree over a subset of the store), else row i.
+// The tree's own copy of its points: DIM floats each, contiguous (a tree over a subset of the
+// store reads no row list and no stride while it searches).
+template <int DIM>
 struct KdDataset {
     const float* pts = nullptr;
     std::size_t n = 0;
-    std::size_t stride = 0;
-    const uint32_t* rows = nullptr;
     std::size_t kdtree_get_point_count() const { return n; }
-    float kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[(rows ? rows[i] : i) * stride + d]; }
+    float kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i * DIM + d]; }
     template <class BBox>
     bool kdtree_get_bbox(BBox&) const { return false; }
+};
+
+// nanoflann's L2_Simple_Adaptor with the dimension as a compile-time constant, so the distance
+// loop is unrolled (nanoflann passes it as a run-time size). The sum runs in the same order; only
+// the compiler's choice of fused multiply-adds can move a distance by its last bit (the KdTree
+// test compares the neighbours with nanoflann's own metric and result set).
+template <int DIM>
+struct KdL2 {
+    using ElementType = float;
+    using DistanceType = float;
+    const KdDataset<DIM>& data;
+    explicit KdL2(const KdDataset<DIM>& d) : data(d) {}
+    float evalMetric(const float* a, uint32_t b, std::size_t) const noexcept {
+        const float* p = data.pts + static_cast<std::size_t>(b) * DIM;
+        float r = 0;
+        #pragma GCC unroll 8
+        for (int i = 0; i < DIM; ++i) {
+            const float d = a[i] - p[i];
+            r += d * d;
+        }
+        return r;
+    }
+    template <typename U, typename V>
+    float accum_dist(const U a, const V b, std::size_t) const noexcept {
+        return (a - b) * (a - b);
+    }
+};
+
+// nanoflann's KNNResultSet with the same order (a new point goes behind equal distances) and
+// one test per shift instead of two. A leaf offers points against the worst distance as it was
+// when the leaf was entered, so a point no closer than the current worst is turned away first.
+class KdKnnResult {
+public:
+    using DistanceType = float;
+    KdKnnResult(uint32_t capacity, uint32_t* idx, float* d2) : idx_(idx), d2_(d2), cap_(capacity) {
+        d2_[cap_ - 1] = std::numeric_limits<float>::max();
+    }
+    uint32_t size() const noexcept { return n_; }
+    bool full() const noexcept { return n_ == cap_; }
+    float worstDist() const noexcept { return d2_[cap_ - 1]; }
+    bool addPoint(float d, uint32_t i) noexcept {
+        if (n_ == cap_ && !(d2_[cap_ - 1] > d)) return true;
+        uint32_t p = n_ < cap_ ? n_ : cap_ - 1;
+        for (; p > 0 && d2_[p - 1] > d; --p) {
+            d2_[p] = d2_[p - 1];
+            idx_[p] = idx_[p - 1];
+        }
+        d2_[p] = d;
+        idx_[p] = i;
+        if (n_ < cap_) ++n_;
+        return true;  // the search goes on
+    }
+
+private:
+    uint32_t* idx_;
+    float* d2_;
+    uint32_t cap_;
+    uint32_t n_ = 0;
 };
 
 template <int DIM>
 class KdTree {
 public:
     static_assert(DIM > 0, "compile-time dimension only: DIM = -1 allocates per query");
-    using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, KdDataset, float, uint32_t>,
-                                                      KdDataset, DIM, uint32_t>;
+    using Dataset = KdDataset<DIM>;
+    using Index = nanoflann::KDTreeSingleIndexAdaptor<KdL2<DIM>, Dataset, DIM, uint32_t>;
 
-    // Builds the tree over rows [0, n). Allocates; not for the real-time path.
-    // Indices returned by the searches are point indices (positions in `rows` when given).
+    // Builds the tree over rows [0, n) of `stride` floats (rows rows[0 .. n) when a row list is
+    // given), whose first DIM floats are the coordinates, copied into the tree. Allocates; not for
+    // the real-time path. Indices returned by the searches are point indices (positions in
+    // `rows` when given).
     KdTree(const float* pts, std::size_t n, std::size_t stride, std::size_t leaf_size = 12,
            const uint32_t* rows = nullptr)
-        : data_{pts, n, stride, rows}, index_(DIM, data_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size)) {}
+        : own_(compact(pts, n, stride, rows)), data_{own_.data(), n},
+          index_(DIM, data_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size)) {}
     KdTree(const KdTree&) = delete;
     KdTree& operator=(const KdTree&) = delete;
 
     std::size_t size() const noexcept { return data_.n; }
-    const KdDataset& data() const noexcept { return data_; }
+    const Dataset& data() const noexcept { return data_; }
 
     // Euclidean k nearest of q (sorted ascending, squared distances). eps: approximate search,
     // every reported distance² is within (1 + eps) of the true one (nanoflann prunes on squared
@@ -62,8 +123,7 @@ public:
     // Any thread; allocation-free; const.
     int knn(const float* q, int k, float eps, uint32_t* idx, float* d2) const noexcept {
         if (data_.n == 0 || k <= 0) return 0;
-        nanoflann::KNNResultSet<float, uint32_t, uint32_t> rs(static_cast<uint32_t>(k));
-        rs.init(idx, d2);
+        KdKnnResult rs(static_cast<uint32_t>(k), idx, d2);
         index_.findNeighbors(rs, q, nanoflann::SearchParams(32, eps, true));
         return static_cast<int>(rs.size());
     }
@@ -136,7 +196,16 @@ public:
     }
 
 private:
-    KdDataset data_;
+    static std::vector<float> compact(const float* pts, std::size_t n, std::size_t stride, const uint32_t* rows) {
+        std::vector<float> v(n * DIM);
+        for (std::size_t i = 0; i < n; ++i) {
+            const float* p = pts + (rows ? rows[i] : i) * stride;
+            for (int d = 0; d < DIM; ++d) v[i * DIM + static_cast<std::size_t>(d)] = p[d];
+        }
+        return v;
+    }
+    std::vector<float> own_;
+    Dataset data_;
     Index index_;
 };
 

@@ -35,28 +35,53 @@ struct Lwr {
         double p_lwr;   // Eq. 21
     };
 
+    // Four doubles, one neighbour per lane. Passed by reference only: by value its ABI would
+    // depend on -march (GCC's -Wpsabi).
+    typedef double V4 __attribute__((vector_size(4 * sizeof(double))));
+    static constexpr int G = K / 4;  // vectors per neighbour column
+
+    static double lanes(const V4& v) noexcept { return (v[0] + v[1]) + (v[2] + v[3]); }
+    static double sum(const V4 (&a)[G]) noexcept {
+        V4 s = a[0];
+        #pragma GCC unroll 8
+        for (int g = 1; g < G; ++g) s += a[g];
+        return lanes(s);
+    }
+    static double dot(const V4 (&a)[G], const V4 (&b)[G]) noexcept {
+        V4 s = a[0] * b[0];
+        #pragma GCC unroll 8
+        for (int g = 1; g < G; ++g) s += a[g] * b[g];
+        return lanes(s);
+    }
+
     // Fit on k neighbours (idx, squared distances d2 ascending) of the scaled query q.
     // Any thread; allocation-free.
     //
-    // Written as explicit loops over fixed-size arrays rather than Eigen expressions: at these
-    // sizes (k ≤ 32 rows, ≤ 8 parameters) Eigen sends AᵀA and the LLT solve with several
-    // right-hand sides through its blocked GEMM/TRSM kernels, and its element access carries
-    // range asserts in this build (no NDEBUG); callgrind showed either costing several times the
-    // arithmetic. Only the result (Fit) is an Eigen row. AᵀA = Σ w_i² x̃_i x̃_iᵀ and AᵀB = Σ w_i² x̃_i y_iᵀ with
-    // x̃_i = [z_i, 1] (rows of A are w_i x̃_i, Eq. 15) are accumulated directly.
+    // Written as loops over fixed-size arrays rather than Eigen expressions: at these sizes
+    // (k <= 28 rows, <= 8 parameters) Eigen sends AᵀA and the LLT solve with several right-hand
+    // sides through its blocked GEMM/TRSM kernels, and its element access carries range asserts in
+    // this build (no NDEBUG); callgrind showed either costing several times the arithmetic.
+    // The per-neighbour work is laid out with one neighbour per vector lane (k = 4 D is a multiple
+    // of 4): AᵀA = Σ w_i² x̃_i x̃_iᵀ and AᵀB = Σ w_i² x̃_i y_iᵀ with x̃_i = [z_i, 1] (rows of A are
+    // w_i x̃_i, Eq. 15), the residuals and the hat-matrix term then run four neighbours at a time
+    // (GCC/Clang vector extensions: AVX2 here, two NEON registers on arm64). Only the 8×8 Cholesky
+    // factorisation and solve stay scalar. Only the result (Fit) is an Eigen row.
     static PredictStatus fit(const float* q, const TransitionStore& store, const uint32_t* idx, const float* d2,
                              const float* period, double ridge, Fit& out) noexcept {
+        static_assert(K % 4 == 0, "one neighbour per lane of a 4-wide vector");
         // Eq. 14: nearest-neighbour bandwidth h = max d_i (the last, as d2 is sorted).
         const double h2 = d2[K - 1];
         const double inv_h2 = h2 > 0 ? 1.0 / h2 : 0.0;  // all neighbours at the query: equal weights
-        double Xt[K][P];  // x̃_i, unweighted
-        double Y[K][O];   // y_i = [Δs, r, t]_i (Eq. 11)
-        double w2[K];
+        V4 W[G];     // w_i² of the neighbours 4g .. 4g + 3
+        V4 Z[D][G];  // z_i: inputs relative to the query (x̃_i without its 1)
+        V4 Y[O][G];  // y_i = [Δs, r, t]_i (Eq. 11)
         double n_lwr = 0;
         for (int i = 0; i < K; ++i) {
+            const int g = i / 4, l = i % 4;
             // Eq. 13: w = sqrt(exp(-(d/h)^2)), so w² = exp(-(d/h)²)
-            w2[i] = std::exp(-static_cast<double>(d2[i]) * inv_h2);
-            n_lwr += w2[i];  // Eq. 20
+            const double w2 = std::exp(-static_cast<double>(d2[i]) * inv_h2);
+            W[g][l] = w2;
+            n_lwr += w2;  // Eq. 20
             const float* x = store.input(idx[i]);
             #pragma GCC unroll 8
             for (int j = 0; j < D; ++j) {
@@ -65,33 +90,40 @@ struct Lwr {
                     if (z > 0.5f * period[j]) z -= period[j];
                     else if (z < -0.5f * period[j]) z += period[j];
                 }
-                Xt[i][j] = z;
+                Z[j][g][l] = z;
             }
-            Xt[i][D] = 1.0;
             const double* y = store.output(idx[i]);
             #pragma GCC unroll 8
-            for (int j = 0; j < O; ++j) Y[i][j] = y[j];
+            for (int o = 0; o < O; ++o) Y[o][g][l] = y[o];
         }
-        // Eq. 16: M = AᵀA (lower triangle), C = AᵀB.
-        double M[P][P] = {};
-        double C[P][O] = {};
-        for (int i = 0; i < K; ++i) {
-            #pragma GCC unroll 8
-            for (int r = 0; r < P; ++r) {
-                const double wx = w2[i] * Xt[i][r];
-                #pragma GCC unroll 8
-                for (int c = 0; c <= r; ++c) M[r][c] += wx * Xt[i][c];
-                #pragma GCC unroll 8
-                for (int c = 0; c < O; ++c) C[r][c] += wx * Y[i][c];
-            }
-        }
-        // Tikhonov regularisation, then Cholesky M = L Lᵀ in place (lower triangle).
+        // Eq. 16: M = AᵀA (lower triangle), C = AᵀB; row and column D belong to the intercept.
+        V4 WZ[D][G];
         #pragma GCC unroll 8
+        for (int j = 0; j < D; ++j)
+            #pragma GCC unroll 8
+            for (int g = 0; g < G; ++g) WZ[j][g] = W[g] * Z[j][g];
+        double M[P][P];
+        double C[P][O];
+        #pragma GCC unroll 8
+        for (int r = 0; r < D; ++r) {
+            #pragma GCC unroll 8
+            for (int c = 0; c <= r; ++c) M[r][c] = dot(WZ[r], Z[c]);
+            #pragma GCC unroll 8
+            for (int o = 0; o < O; ++o) C[r][o] = dot(WZ[r], Y[o]);
+        }
+        #pragma GCC unroll 8
+        for (int c = 0; c < D; ++c) M[D][c] = sum(WZ[c]);
+        M[D][D] = sum(W);
+        #pragma GCC unroll 8
+        for (int o = 0; o < O; ++o) C[D][o] = dot(W, Y[o]);
+        // Tikhonov regularisation, then Cholesky M = L Lᵀ in place (lower triangle).
         // Slopes only: with coinciding neighbours (a plant at rest, a repeated start state) a
         // slope column is collinear with the intercept, and a ridge on both would split each
         // output between them (half the constant, seen from beside the points).
+        #pragma GCC unroll 8
         for (int j = 0; j < D; ++j) M[j][j] += ridge * M[j][j] + 1e-9 * M[D][D];
         M[D][D] += 1e-12;
+        double inv_l[P];  // 1 / L_jj: the substitutions below multiply instead of dividing
         #pragma GCC unroll 8
         for (int j = 0; j < P; ++j) {
             double d = M[j][j];
@@ -100,13 +132,13 @@ struct Lwr {
             if (!(d > 0)) return PredictStatus::singular_system;
             const double l = std::sqrt(d);
             M[j][j] = l;
-            const double inv = 1.0 / l;
+            inv_l[j] = 1.0 / l;
             #pragma GCC unroll 8
             for (int r = j + 1; r < P; ++r) {
                 double v = M[r][j];
                 #pragma GCC unroll 8
                 for (int c = 0; c < j; ++c) v -= M[r][c] * M[j][c];
-                M[r][j] = v * inv;
+                M[r][j] = v * inv_l[j];
             }
         }
         // X = M⁻¹ C: forward (L u = C) then backward (Lᵀ X = u) substitution, column by column.
@@ -119,48 +151,49 @@ struct Lwr {
                 double v = C[r][o];
                 #pragma GCC unroll 8
                 for (int c = 0; c < r; ++c) v -= M[r][c] * u[c];
-                u[r] = v / M[r][r];
+                u[r] = v * inv_l[r];
             }
             #pragma GCC unroll 8
             for (int r = P - 1; r >= 0; --r) {
                 double v = u[r];
                 #pragma GCC unroll 8
                 for (int c = r + 1; c < P; ++c) v -= M[c][r] * X[c][o];
-                X[r][o] = v / M[r][r];
+                X[r][o] = v * inv_l[r];
             }
         }
         #pragma GCC unroll 8
         for (int o = 0; o < O; ++o) out.mean(o) = X[D][o];  // Eq. 17 with z = 0 at the query
         // Eq. 18-19: Σ_i E_ij² with E = AX − B, i.e. Σ_i w_i² (x̃_iᵀ X − y_i)².
         // Eq. 21: p = Σ w_i² A_iᵀ (AᵀA)⁻¹ A_i = Σ w_i⁴ |L⁻¹ x̃_i|².
-        double ssr[O] = {};
-        double p_lwr = 0;
-        for (int i = 0; i < K; ++i) {
+        V4 ssr[O] = {};
+        V4 p4 = {};
+        for (int g = 0; g < G; ++g) {
             #pragma GCC unroll 8
             for (int o = 0; o < O; ++o) {
-                double e = -Y[i][o];
+                V4 e = X[D][o] - Y[o][g];
                 #pragma GCC unroll 8
-                for (int r = 0; r < P; ++r) e += Xt[i][r] * X[r][o];
-                ssr[o] += w2[i] * e * e;
+                for (int r = 0; r < D; ++r) e += Z[r][g] * X[r][o];
+                ssr[o] += W[g] * e * e;
             }
-            double v[P];
-            double sq = 0;
+            V4 v[P];
+            V4 sq = {};
             #pragma GCC unroll 8
             for (int r = 0; r < P; ++r) {
-                double t = Xt[i][r];
+                V4 t = r < D ? Z[r][g] : V4{1.0, 1.0, 1.0, 1.0};
                 #pragma GCC unroll 8
                 for (int c = 0; c < r; ++c) t -= M[r][c] * v[c];
-                v[r] = t / M[r][r];
+                v[r] = t * inv_l[r];
                 sq += v[r] * v[r];
             }
-            p_lwr += w2[i] * w2[i] * sq;
+            p4 += W[g] * W[g] * sq;
         }
+        const double p_lwr = lanes(p4);
         out.n_lwr = n_lwr;
         out.p_lwr = p_lwr;
         const double dof = n_lwr - p_lwr;
         if (!(dof > 1e-9)) return PredictStatus::no_residual_dof;
         #pragma GCC unroll 8
-        for (int o = 0; o < O; ++o) out.var(o) = ssr[o] / dof;  // Eq. 19
+        for (int o = 0; o < O; ++o) out.var(o) = lanes(ssr[o]) / dof;  // Eq. 19
         if (!out.mean.allFinite() || !out.var.allFinite()) return PredictStatus::non_finite;
         return PredictStatus::ok;
     }

@@ -24,10 +24,6 @@ constexpr uint64_t mix64(uint64_t z) noexcept {
     return z ^ (z >> 31);
 }
 
-constexpr int64_t floor_div(int64_t a, int64_t b) noexcept {  // b > 0
-    const int64_t q = a / b;
-    return (a % b != 0 && a < 0) ? q - 1 : q;
-}
 constexpr int64_t pos_mod(int64_t a, int64_t b) noexcept {  // b > 0, result in [0, b)
     const int64_t r = a % b;
     return r < 0 ? r + b : r;
@@ -85,12 +81,16 @@ void TileCoder::quantise(const StateVec& s, Ints& q) const noexcept {
 }
 
 void TileCoder::coords(const Ints& q, int tiling, Ints& c) const noexcept {
+    static_assert(kTilings == 16, "the shift below divides by kTilings");
     for (int d = 0; d < dim_; ++d) {
         const auto k = static_cast<std::size_t>(d);
         // tiles2 displacement: tiling t is shifted by t * (2d + 1) quanta in dimension d.
         const int64_t offset = (int64_t{tiling} * (2 * d + 1)) % kTilings;
-        int64_t ci = floor_div(q[k] - offset, kTilings);
-        if (wrap_tiles_[k] > 0) ci = pos_mod(ci, wrap_tiles_[k]);
+        // floor((q - offset) / 16): an arithmetic shift (defined for negatives since C++20).
+        int64_t ci = (q[k] - offset) >> 4;
+        // Periodic: q is in [0, 16 N) and offset in [0, 16), so ci is in [-1, N) and only -1
+        // needs wrapping, without a 64-bit division.
+        if (wrap_tiles_[k] > 0 && ci < 0) ci += wrap_tiles_[k];
         c[k] = ci;
     }
 }

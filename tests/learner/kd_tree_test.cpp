@@ -107,3 +107,48 @@ TEST(KdTree, approximate_search_stays_within_its_error_bound) {
         for (int i = 0; i < k; ++i) CHECK(d2[i] <= ref[i].first * (1 + eps) + 1e-6f);
     }
 }
+
+namespace {
+// nanoflann's own adaptor over strided rows, as the tree was built before it kept a copy.
+struct StridedRows {
+    const float* pts;
+    std::size_t n;
+    std::size_t kdtree_get_point_count() const { return n; }
+    float kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i * kStride + d]; }
+    template <class BBox>
+    bool kdtree_get_bbox(BBox&) const { return false; }
+};
+}  // namespace
+
+TEST(KdTree, its_metric_and_result_set_return_exactly_what_nanoflanns_own_return) {
+    // KdL2 and KdKnnResult replace nanoflann's L2_Simple_Adaptor and KNNResultSet for speed;
+    // the neighbours and their order must not change, approximate search and ties included (a
+    // grid of points has many equal distances). The distances may differ in the last bit: the
+    // compiler contracts the unrolled sum into fused multiply-adds where it likes.
+    const int n = 4000, k = 24;
+    auto pts = random_points(n, 6, 11);
+    for (int i = 0; i < n / 4; ++i)
+        for (int d = 0; d < 6; ++d) pts[i * kStride + d] = std::round(pts[i * kStride + d] * 4) / 4;
+    const StridedRows rows{pts.data(), static_cast<std::size_t>(n)};
+    using Reference = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, StridedRows, float, uint32_t>,
+                                                          StridedRows, 6, uint32_t>;
+    Reference ref(6, rows, nanoflann::KDTreeSingleIndexAdaptorParams(12));
+    KdTree<6> tree(pts.data(), n, kStride, 12);
+    rtdyna::rt::Rng rng(12);
+    for (float eps : {0.0f, 0.5f, 2.0f}) {
+        for (int t = 0; t < 200; ++t) {
+            float q[6];
+            for (float& x : q) x = static_cast<float>(t % 3 == 0 ? std::round(rng.uniform() * 4) / 4 : rng.uniform());
+            uint32_t idx[64], ridx[64];
+            float d2[64], rd2[64];
+            nanoflann::KNNResultSet<float, uint32_t, uint32_t> rs(k);
+            rs.init(ridx, rd2);
+            ref.findNeighbors(rs, q, nanoflann::SearchParams(32, eps, true));
+            CHECK_EQUAL(static_cast<int>(rs.size()), tree.knn(q, k, eps, idx, d2));
+            for (int i = 0; i < k; ++i) {
+                CHECK_EQUAL(ridx[i], idx[i]);
+                DOUBLES_EQUAL(rd2[i], d2[i], 1e-6 * rd2[i]);
+            }
+        }
+    }
+}
