@@ -64,7 +64,7 @@ struct Lwr {
     // The per-neighbour work is laid out with one neighbour per vector lane (k = 4 D is a multiple
     // of 4): AᵀA = Σ w_i² x̃_i x̃_iᵀ and AᵀB = Σ w_i² x̃_i y_iᵀ with x̃_i = [z_i, 1] (rows of A are
     // w_i x̃_i, Eq. 15), the residuals and the hat-matrix term then run four neighbours at a time
-    // (GCC/Clang vector extensions: AVX2 here, two NEON registers on arm64). Only the 8×8 Cholesky
+    // (GCC/Clang vector extensions: AVX2 here, two NEON registers on arm64). Only the P×P Cholesky
     // factorisation and solve stay scalar. Only the result (Fit) is an Eigen row.
     static PredictStatus fit(const float* q, const TransitionStore& store, const uint32_t* idx, const float* d2,
                              const float* period, double ridge, Fit& out) noexcept {

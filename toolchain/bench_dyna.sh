@@ -20,6 +20,8 @@ declare -A paper=([pendulum]="14.9 2.0 -832 6.6" [twolink]="82.6 8.3 -65.7 5.6" 
 declare -A single=([pendulum]="34.7 -817" [twolink]="429 -70.2" [twolink-grl]="429 -70.2" [cartdoublepole]="182 99.7" [cartpole]="837 -635")
 
 field() { sed -E "s/.*\"$2\": (null|-?[0-9.eE+-]+).*/\1/" "$1" | grep -v '^\[' | grep -v '^\]' | head -1; }
+# One decimal for the table ("-" where the JSON has null: no run reached the threshold).
+num() { local v; v=$(field "$1" "$2"); if [[ "$v" =~ ^-?[0-9] ]]; then printf "%.1f" "$v"; else echo "-"; fi; }
 start=$(date +%s)
 for t in $tasks; do
   echo "== $t: $runs runs, --max-time ${budget[$t]} s, --threads 1 --realtime-equivalent $extra"
@@ -40,7 +42,7 @@ wall=$(( $(date +%s) - start ))
     read -r sr se <<<"${single[$t]}"
     k=$(grep -ho "K = [0-9]*" "$out/$t.log" | head -1 | cut -d' ' -f3)
     printf "%-15s %6s %8s | %-15s %-15s | %-15s %-15s | %-13s | %s/%s\n" "$t" "${budget[$t]}" "${k:--}" \
-      "$pr ($prc)" "$(field "$f" rise_mean) ($(field "$f" rise_ci95))" "$pe ($pec)" \
-      "$(field "$f" end_mean) ($(field "$f" end_ci95))" "$sr / $se" "$(field "$f" rise_reached)" "$(field "$f" runs)"
+      "$pr ($prc)" "$(num "$f" rise_mean) ($(num "$f" rise_ci95))" "$pe ($pec)" \
+      "$(num "$f" end_mean) ($(num "$f" end_ci95))" "$sr / $se" "$(field "$f" rise_reached)" "$(field "$f" runs)"
   done
 } | tee "$build/bench/dyna.txt"
