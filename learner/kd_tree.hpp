@@ -49,11 +49,10 @@ struct KdL2 {
     const KdDataset<DIM>& data;
     explicit KdL2(const KdDataset<DIM>& d) : data(d) {}
     float evalMetric(const float* a, uint32_t b, std::size_t) const noexcept {
-        const float* p = data.pts + static_cast<std::size_t>(b) * DIM;
         float r = 0;
         #pragma GCC unroll 8
         for (int i = 0; i < DIM; ++i) {
-            const float d = a[i] - p[i];
+            const float d = a[i] - data.kdtree_get_pt(b, static_cast<std::size_t>(i));
             r += d * d;
         }
         return r;
@@ -69,7 +68,6 @@ struct KdL2 {
 // when the leaf was entered, so a point no closer than the current worst is turned away first.
 class KdKnnResult {
 public:
-    using DistanceType = float;
     KdKnnResult(uint32_t capacity, uint32_t* idx, float* d2) : idx_(idx), d2_(d2), cap_(capacity) {
         d2_[cap_ - 1] = std::numeric_limits<float>::max();
     }
@@ -115,7 +113,6 @@ public:
     KdTree& operator=(const KdTree&) = delete;
 
     std::size_t size() const noexcept { return data_.n; }
-    const Dataset& data() const noexcept { return data_; }
 
     // Euclidean k nearest of q (sorted ascending, squared distances). eps: approximate search,
     // every reported distance² is within (1 + eps) of the true one (nanoflann prunes on squared

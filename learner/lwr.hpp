@@ -75,13 +75,10 @@ struct Lwr {
         V4 W[G];     // w_i² of the neighbours 4g .. 4g + 3
         V4 Z[D][G];  // z_i: inputs relative to the query (x̃_i without its 1)
         V4 Y[O][G];  // y_i = [Δs, r, t]_i (Eq. 11)
-        double n_lwr = 0;
         for (int i = 0; i < K; ++i) {
             const int g = i / 4, l = i % 4;
             // Eq. 13: w = sqrt(exp(-(d/h)^2)), so w² = exp(-(d/h)²)
-            const double w2 = std::exp(-static_cast<double>(d2[i]) * inv_h2);
-            W[g][l] = w2;
-            n_lwr += w2;  // Eq. 20
+            W[g][l] = std::exp(-static_cast<double>(d2[i]) * inv_h2);
             const float* x = store.input(idx[i]);
             #pragma GCC unroll 8
             for (int j = 0; j < D; ++j) {
@@ -114,6 +111,7 @@ struct Lwr {
         #pragma GCC unroll 8
         for (int c = 0; c < D; ++c) M[D][c] = sum(WZ[c]);
         M[D][D] = sum(W);
+        const double n_lwr = M[D][D];  // Eq. 20: Σ w_i², the intercept's diagonal before its ridge
         #pragma GCC unroll 8
         for (int o = 0; o < O; ++o) C[D][o] = dot(W, Y[o]);
         // Tikhonov regularisation, then Cholesky M = L Lᵀ in place (lower triangle).

@@ -40,6 +40,13 @@
 namespace rtdyna::fw::learn {
 namespace {
 
+// The rate measurement's clock starts after this much planning. Without it the pendulum's 1.5 s
+// measurement read 17 % below a 5 s one and below bench-planning's (about 800 000 against
+// 960 000 steps per CPU-second, five tries each; docs/RESULTS.md). Why its first tenths of a
+// second are slow is not known (not page faults: the table is zero-filled when it is made); the
+// cart-double-pole's rate does not move with the warm-up.
+constexpr int kCalibrationWarmupMs = 500;
+
 using namespace rtdyna::learner;
 
 struct Opts {
@@ -147,31 +154,28 @@ double measure_rate(const RunContext& ctx, const DynaConfig& run_cfg, long size)
     // The rate of a planning core: steps per second of the planners' own CPU time (the machine
     // is shared; wall-clock time would measure the other jobs too). With P threads: the sum of
     // each thread's rate, i.e. P dedicated cores.
-    // The clock starts after a warm-up. Without it the pendulum's 1.5 s measurement read 17 %
-    // below a 5 s one and below bench-planning's (about 800 000 against 960 000 steps per
-    // CPU-second, five tries each; docs/RESULTS.md). Why its first tenths of a second are slow
-    // is not known (not page faults: the table is zero-filled when it is made); the
-    // cart-double-pole's rate does not move with the warm-up.
-    constexpr double kWarmupS = 0.5;
+    // The clock starts after kCalibrationWarmupMs of planning.
     std::atomic<bool> measuring{false}, stop{false};
     std::vector<double> rate(static_cast<std::size_t>(threads), 0.0);
     std::vector<std::thread> th;
     for (int i = 0; i < threads; ++i)
         th.emplace_back([&, i] {
             Planner& p = *pl[static_cast<std::size_t>(i)];
-            while (!measuring.load(std::memory_order_relaxed))
-                for (int k = 0; k < 32; ++k) p.step();
+            const auto plan_until = [&p](const std::atomic<bool>& flag) {
+                while (!flag.load(std::memory_order_relaxed))
+                    for (int k = 0; k < 32; ++k) p.step();
+            };
+            plan_until(measuring);
             timespec a, b;
             clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
             const uint64_t steps0 = p.counters().steps.load();
-            while (!stop.load(std::memory_order_relaxed))
-                for (int k = 0; k < 32; ++k) p.step();
+            plan_until(stop);
             clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
             const double cpu = static_cast<double>(b.tv_sec - a.tv_sec) + 1e-9 * static_cast<double>(b.tv_nsec - a.tv_nsec);
             const auto steps = static_cast<double>(p.counters().steps.load() - steps0);
             rate[static_cast<std::size_t>(i)] = cpu > 0 ? steps / cpu : 0.0;
         });
-    std::this_thread::sleep_for(std::chrono::duration<double>(kWarmupS));
+    std::this_thread::sleep_for(std::chrono::milliseconds(kCalibrationWarmupMs));
     measuring = true;
     std::this_thread::sleep_for(std::chrono::duration<double>(opts.calibrate_s));
     stop = true;
@@ -270,7 +274,8 @@ void add_options(CLI::App& run) {
     run.add_option("--calibrate-size", opts.calibrate_size,
                    "dyna: model size for the rate measurement (default min(10000, budget/step))")
         ->group(g);
-    run.add_option("--calibrate-seconds", opts.calibrate_s, "dyna: length of the rate measurement (after 0.5 s of warm-up)")
+    run.add_option("--calibrate-seconds", opts.calibrate_s,
+                   "dyna: length of the rate measurement (after " + std::to_string(kCalibrationWarmupMs) + " ms of warm-up)")
         ->group(g)
         ->capture_default_str();
     run.add_option("--model-capacity", opts.capacity, "dyna: transitions the model can hold")
