@@ -62,6 +62,10 @@ struct DynaConfig {
     bool sogp_model = false;                  // the sparse online GP (Section III-E) instead of LWR
     double alpha_scale = 0.1;                 // planning α = α / 10 (Section VI)
     double epsilon = -1;                      // planning ε; < 0: the problem's ε
+    // Test trials (DynaAgent): by default the planners stop while one runs. With this set they go
+    // on (K per test step in lockstep), as rtdyna's free-running planners do on a rig; the paper
+    // does not say which it did. Test trials still feed the model nothing.
+    bool plan_in_test_trials = false;
     uint64_t seed = 1;                        // planner i draws from Rng(seed, i)
     double rebuild_every_s = 1.0;             // of experience (Algorithm 1: ModelThread at 1 Hz)
     LwrConfig lwr;

@@ -19,7 +19,7 @@ void DynaAgent::stop() noexcept {
 }
 
 int DynaAgent::begin_episode(const StateVec& s0, bool test_trial, rt::Rng& rng) noexcept {
-    dyna_.set_paused(test_trial);
+    dyna_.set_paused(test_trial && !dyna_.config().plan_in_test_trials);
     const int a = sarsa_.begin_episode(s0, test_trial, rng);
     if (!test_trial) dyna_.note_current_state(s0);
     return a;
@@ -40,8 +40,8 @@ int DynaAgent::choose(double r, const StateVec& s_next, bool terminal, rt::Rng& 
 void DynaAgent::end_episode(bool timeout) noexcept { sarsa_.end_episode(timeout); }
 
 void DynaAgent::tick(const TickInfo& info) noexcept {
-    if (info.test_trial) return;
-    ++learning_ticks_;
+    if (info.test_trial && !dyna_.config().plan_in_test_trials) return;
+    if (!info.test_trial) ++learning_ticks_;
     dyna_.control_step(k_);
 }
 
@@ -60,7 +60,7 @@ AgentStats DynaAgent::stats() const noexcept {
     const double wall = wall_s_ > 0 ? wall_s_
                                     : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     s.add_extra("updates_per_s", wall > 0 ? static_cast<double>(d.planning_updates) / wall : 0.0);
-    // Planning steps per learning control step (test trials get none).
+    // Planning steps per learning control step (test trials get none unless plan_in_test_trials).
     s.add_extra("k_per_step", learning_ticks_ ? static_cast<double>(d.planning_steps) / learning_ticks_ : 0.0);
     s.add_extra("model_size", static_cast<double>(d.model_size));
     s.add_extra("rebuilds", static_cast<double>(d.rebuilds));

@@ -65,6 +65,7 @@ struct Opts {
     long capacity = 100000;
     double eps = 0.5;
     double plan_alpha_scale = 0.1;  // Section VI: planning alpha = agent alpha / 10
+    bool plan_in_tests = false;
     std::string cpus;
 } opts;
 
@@ -123,6 +124,7 @@ DynaConfig config_for(const RunContext& ctx) {
     c.lwr.capacity = static_cast<std::size_t>(opts.capacity);
     c.lwr.eps = static_cast<float>(opts.eps);
     c.alpha_scale = opts.plan_alpha_scale;
+    c.plan_in_test_trials = opts.plan_in_tests;
     if (!opts.cpus.empty()) {
         std::vector<long> v;
         std::string err;
@@ -285,6 +287,10 @@ void add_options(CLI::App& run) {
                    "dyna: planning alpha as a fraction of the agent's (Section VI: 0.1)")
         ->group(g)
         ->capture_default_str();
+    run.add_flag("--plan-in-tests", opts.plan_in_tests,
+                 "dyna: go on planning (K per step) during test trials, as free-running planners would; "
+                 "test trials still feed no data and their time is not counted")
+        ->group(g);
     run.add_option("--knn-eps", opts.eps, "dyna: approximate kNN search epsilon (0 = exact)")
         ->group(g)
         ->capture_default_str();

@@ -316,6 +316,60 @@ TEST(Dyna, lockstep_with_two_planner_threads_makes_exactly_k_steps_per_control_s
     CHECK(steps <= 30 * ticks);
 }
 
+namespace {
+// Forwards to a DynaAgent and counts the ticks of learning and of test trials.
+class TickCounter final : public Agent {
+public:
+    explicit TickCounter(DynaAgent& a) : a_(a) {}
+    const char* name() const noexcept override { return a_.name(); }
+    void start() override { a_.start(); }
+    void stop() noexcept override { a_.stop(); }
+    int begin_episode(const StateVec& s0, bool test, Rng& rng) noexcept override {
+        return a_.begin_episode(s0, test, rng);
+    }
+    int step(double r, const StateVec& s, bool t, Rng& rng) noexcept override { return a_.step(r, s, t, rng); }
+    void end_episode(bool timeout) noexcept override { a_.end_episode(timeout); }
+    void tick(const TickInfo& info) noexcept override {
+        ++(info.test_trial ? test_ticks : learning_ticks);
+        a_.tick(info);
+    }
+    AgentStats stats() const noexcept override { return a_.stats(); }
+    uint64_t learning_ticks = 0, test_ticks = 0;
+
+private:
+    DynaAgent& a_;
+};
+
+struct TestTrialPlanning {
+    uint64_t steps = 0, learning_ticks = 0, test_ticks = 0;
+};
+
+TestTrialPlanning plan_with_tests(bool plan_in_tests) {
+    const Problem p = integrator_problem();
+    Integrator env;
+    WeightTable table(1 << 14);
+    QFunction q(p, table);
+    DynaConfig cfg = small_config();
+    cfg.timing = PlanTiming::lockstep;
+    cfg.plan_in_test_trials = plan_in_tests;
+    DynaAgent agent(q, SarsaConfig::from(p), cfg, 30, &env);
+    TickCounter counter(agent);
+    ExperimentConfig ex;
+    ex.max_time_s = 6.0;
+    run_experiment(p, env, counter, ex);
+    return {agent.dyna().stats().planning_steps, counter.learning_ticks, counter.test_ticks};
+}
+}  // namespace
+
+TEST(Dyna, planners_plan_during_test_trials_only_when_asked_to) {
+    const TestTrialPlanning paused = plan_with_tests(false);
+    CHECK(paused.test_ticks > 50);
+    CHECK_EQUAL(30 * paused.learning_ticks, paused.steps);
+    const TestTrialPlanning planning = plan_with_tests(true);
+    CHECK(planning.test_ticks > 50);
+    CHECK_EQUAL(30 * (planning.learning_ticks + planning.test_ticks), planning.steps);
+}
+
 TEST(Dyna, bad_configurations_are_refused_with_a_named_reason) {
     const Problem p = integrator_problem();
     DynaConfig cfg;
