@@ -19,7 +19,7 @@ void DynaAgent::stop() noexcept {
 }
 
 int DynaAgent::begin_episode(const StateVec& s0, bool test_trial, rt::Rng& rng) noexcept {
-    dyna_.set_paused(test_trial && !dyna_.config().plan_in_test_trials);
+    dyna_.set_paused(!plans_in(test_trial));
     const int a = sarsa_.begin_episode(s0, test_trial, rng);
     if (!test_trial) dyna_.note_current_state(s0);
     return a;
@@ -40,7 +40,7 @@ int DynaAgent::choose(double r, const StateVec& s_next, bool terminal, rt::Rng& 
 void DynaAgent::end_episode(bool timeout) noexcept { sarsa_.end_episode(timeout); }
 
 void DynaAgent::tick(const TickInfo& info) noexcept {
-    if (info.test_trial && !dyna_.config().plan_in_test_trials) return;
+    if (!plans_in(info.test_trial)) return;
     if (!info.test_trial) ++learning_ticks_;
     dyna_.control_step(k_);
 }

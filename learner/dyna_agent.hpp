@@ -3,7 +3,8 @@
 // plus a Dyna (model thread, planners). Real experience reaches the model through the SARSA
 // agent's ExperienceSink; tick() is where lockstep waits for its K planning steps and
 // single-threaded DYNA plans inline. Test trials (ε = 0, no learning) feed no data to the model
-// and get no planning, so that only learning time buys model updates.
+// and get no planning, so that only learning time buys model updates, unless
+// DynaConfig::plan_in_test_trials lets the planners go on through them.
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -39,6 +40,7 @@ public:
 private:
     void on_start_state(const StateVec& s0, bool test_trial) noexcept override;
     void on_transition(const Transition& t, bool test_trial) noexcept override;
+    bool plans_in(bool test_trial) const noexcept { return !test_trial || dyna_.config().plan_in_test_trials; }
 
     SarsaLambda sarsa_;
     Dyna dyna_;

@@ -288,7 +288,7 @@ void add_options(CLI::App& run) {
         ->group(g)
         ->capture_default_str();
     run.add_flag("--plan-in-tests", opts.plan_in_tests,
-                 "dyna: go on planning (K per step) during test trials, as free-running planners would; "
+                 "dyna: go on planning (K per step) during test trials, as rtdyna's planners do; "
                  "test trials still feed no data and their time is not counted")
         ->group(g);
     run.add_option("--knn-eps", opts.eps, "dyna: approximate kNN search epsilon (0 = exact)")
