@@ -21,10 +21,11 @@ $(ARM64_OBJS): | arm64-deps
 
 # run_tests.sh executes each suite directly; an arm64 binary needs the emulator in front (this
 # machine has no binfmt_misc registration, and we do not change the host's). One small script
-# per suite, named like the suite so the summary reads the same.
+# per suite, named like the suite so the summary reads the same. Suites that start our programs
+# (vplant) put RTDYNA_TEST_EMULATOR in front of them.
 $(BUILD)/qemu/test_%: $(BUILD)/tests/test_%
 	@mkdir -p $(@D)
-	$(Q)printf '#!/bin/sh\nexec $(ARM64_QEMU) "%s" "$$@"\n' "$(abspath $<)" >$@ && chmod +x $@
+	$(Q)printf '#!/bin/sh\nRTDYNA_TEST_EMULATOR="$(ARM64_QEMU)" exec $(ARM64_QEMU) "%s" "$$@"\n' "$(abspath $<)" >$@ && chmod +x $@
 SUITE_BINS := $(patsubst $(BUILD)/tests/%,$(BUILD)/qemu/%,$(SUITE_BINS))
 arm64-wrappers: $(SUITE_BINS)
 TEST_STEPS += arm64-wrappers

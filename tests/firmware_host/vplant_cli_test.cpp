@@ -30,6 +30,13 @@ std::string vplant_path() {
     return dir.substr(0, dir.rfind('/')) + "/bin/vplant";
 }
 bool have_vplant() { return access(vplant_path().c_str(), X_OK) == 0; }
+// The command that starts vplant. Under an emulator (make ARCH=arm64 test: the suite runs in
+// qemu-user and the host cannot exec an arm64 vplant by itself) the suite's wrapper names the
+// emulator in RTDYNA_TEST_EMULATOR, and vplant runs under it too.
+std::string vplant_command() {
+    const char* emu = std::getenv("RTDYNA_TEST_EMULATOR");
+    return (emu && *emu ? std::string(emu) + " " : std::string()) + vplant_path();
+}
 
 struct Run {
     int status = -1;
@@ -37,7 +44,7 @@ struct Run {
 };
 Run run_vplant(const std::string& args) {
     Run r;
-    FILE* p = popen((vplant_path() + " " + args + " 2>&1").c_str(), "r");
+    FILE* p = popen((vplant_command() + " " + args + " 2>&1").c_str(), "r");
     if (!p) return r;
     char line[512];
     while (fgets(line, sizeof line, p)) r.out += line;
@@ -50,7 +57,7 @@ int64_t now_ns() {
 }
 // Starts vplant, returns the pty slave path from its first line ("... --bus KIND:/dev/pts/N").
 std::string start(const std::string& args, FILE*& p) {
-    p = popen((vplant_path() + " " + args).c_str(), "r");
+    p = popen((vplant_command() + " " + args).c_str(), "r");
     if (!p) return "";
     char line[512];
     if (!fgets(line, sizeof line, p)) return "";
