@@ -258,6 +258,7 @@ DynaStats Dyna::stats() const noexcept {
         s.unreliable += c.unreliable.load(std::memory_order_relaxed);
         s.failed += c.failed.load(std::memory_order_relaxed);
         s.timeouts += c.timeouts.load(std::memory_order_relaxed);
+        s.out_of_range += c.out_of_range.load(std::memory_order_relaxed);
     };
     for (const auto& p : planners_) add(p->counters());
     if (inline_planner_) add(inline_planner_->counters());

@@ -83,6 +83,7 @@ struct DynaStats {
     uint64_t unreliable = 0;        // ended on a prediction's standard deviation above the range
     uint64_t failed = 0;            // ended on a failed prediction (no model yet, too few points...)
     uint64_t timeouts = 0;          // ended at the trial length
+    uint64_t out_of_range = 0;      // predictions outside a non-periodic dimension's range (kept)
     uint64_t model_size = 0;        // transitions stored
     uint64_t model_published = 0;   // transitions the planners see
     uint64_t rebuilds = 0;          // kd-trees published

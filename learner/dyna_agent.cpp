@@ -65,6 +65,7 @@ AgentStats DynaAgent::stats() const noexcept {
     s.add_extra("model_size", static_cast<double>(d.model_size));
     s.add_extra("rebuilds", static_cast<double>(d.rebuilds));
     s.add_extra("unreliable_episodes", static_cast<double>(d.unreliable));
+    s.add_extra("out_of_range_predictions", static_cast<double>(d.out_of_range));
     return s;
 }
 

@@ -77,6 +77,14 @@ bool Planner::step() noexcept {
             return false;
         }
     }
+    // Counted, not acted on: the paper bounds a trajectory only by σ (above), and a predicted
+    // state beyond a range (a velocity past the two-link's saturation, a cart past the track)
+    // is still planned from. docs/RESULTS.md has what clamping or ending there did.
+    for (int j = 0; j < p_.state_dim; ++j)
+        if (!p_.periodic[j] && !(pr.s_next[j] >= p_.state_lo[j] && pr.s_next[j] <= p_.state_hi[j])) {
+            PlannerCounters::bump(c_.out_of_range);
+            break;
+        }
     if (known_reward_) {  // Table II "known reward function": true reward and termination
         pr.r = env_->reward(s_, a_, pr.s_next);
         pr.terminal = env_->terminal(pr.s_next);

@@ -20,7 +20,8 @@ struct DynaConfig;
 // Single-writer counters, read by others: relaxed atomics on their own cache line (no racy plain
 // counters, no locked RMW on the hot path: the owner does load + store).
 struct alignas(64) PlannerCounters {
-    std::atomic<uint64_t> steps{0}, updates{0}, episodes{0}, terminals{0}, unreliable{0}, failed{0}, timeouts{0};
+    std::atomic<uint64_t> steps{0}, updates{0}, episodes{0}, terminals{0}, unreliable{0}, failed{0}, timeouts{0},
+        out_of_range{0};
     static void bump(std::atomic<uint64_t>& c) noexcept {
         c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
     }

@@ -137,6 +137,49 @@ TEST(Dyna, an_unreliable_prediction_ends_the_planning_episode_without_an_update)
     CHECK_EQUAL(0u, pl.counters().updates.load());
 }
 
+namespace {
+// The reward is the next state's second coordinate and every state is terminal, so that one
+// planning update with α = 1 writes that coordinate, as the planner saw it, into Q(s, a).
+class ReportsVelocity final : public Environment {
+public:
+    StateVec start(Rng&) const noexcept override { return StateVec{}; }
+    Step step(const StateVec& s, int) const noexcept override { return Step{s, 0.0, true}; }
+    double reward(const StateVec&, int, const StateVec& sn) const noexcept override { return sn[1]; }
+    bool terminal(const StateVec&) const noexcept override { return true; }
+};
+}  // namespace
+
+TEST(Dyna, a_prediction_beyond_a_state_range_is_counted_and_planned_from_as_predicted) {
+    // Every stored transition adds 3 to s[1], whose range is [-1, 1].
+    const Problem p = integrator_problem();
+    WeightTable table(1 << 14);
+    auto model = make_lwr_model(p, LwrConfig{});
+    Rng rng(5);
+    for (int i = 0; i < 300; ++i) {
+        Transition t;
+        t.s[0] = rng.uniform(-0.5, 0.5);
+        t.s[1] = rng.uniform(-0.5, 0.5);
+        t.a = static_cast<int>(rng.below(3));
+        t.s_next = t.s;
+        t.s_next[1] += 3.0;
+        model->add(t);
+    }
+    model->add_start_state(StateVec{0.0, 0.0});
+    model->publish();
+    ReportsVelocity env;
+    DynaConfig cfg = small_config();
+    cfg.readout = Readout::mean;
+    cfg.known_reward = true;
+    cfg.alpha_scale = 1.0 / p.alpha;
+    Planner pl(p, table, *model, cfg, &env, nullptr, 6);
+    CHECK(pl.step());
+    CHECK_EQUAL(1u, pl.counters().out_of_range.load());
+    CHECK_EQUAL(1u, pl.counters().updates.load());
+    double v[kMaxActions];
+    QFunction(p, table).values(StateVec{0.0, 0.0}, v);
+    DOUBLES_EQUAL(3.0, std::max(v[0], std::max(v[1], v[2])), 1e-3);  // Q = s'[1], not clamped to 1
+}
+
 TEST(Dyna, a_planning_step_allocates_nothing) {
     if (!rtdyna::rt::alloc_counting_active()) return;  // sanitizer build: no counting interposer
     const Problem p = integrator_problem();
