@@ -75,6 +75,24 @@ void fill(Model& m, int n, uint64_t seed) {
     }
     m.publish();
 }
+
+// n transitions from states uniform in [-0.5, 0.5]² under random actions, s' = s unless
+// `outcome(t, rng)` changes it (it may also set r and terminal); one start state; published.
+template <class Outcome>
+void fill_around_origin(Model& m, int n, uint64_t seed, const StateVec& start, Outcome outcome) {
+    Rng rng(seed);
+    for (int i = 0; i < n; ++i) {
+        Transition t;
+        t.s[0] = rng.uniform(-0.5, 0.5);
+        t.s[1] = rng.uniform(-0.5, 0.5);
+        t.a = static_cast<int>(rng.below(3));
+        t.s_next = t.s;
+        outcome(t, rng);
+        m.add(t);
+    }
+    m.add_start_state(start);
+    m.publish();
+}
 }  // namespace
 
 TEST_GROUP(Dyna){};
@@ -85,19 +103,10 @@ TEST(Dyna, a_predicted_terminal_state_is_absorbing_and_ends_the_planning_episode
     table.fill(1.0f / kTilings);  // Q = 1 everywhere: a bootstrap would show
     auto model = make_lwr_model(p, LwrConfig{});
     // Every stored transition terminates with reward -1.
-    Rng rng(1);
-    for (int i = 0; i < 200; ++i) {
-        Transition t;
-        t.s[0] = rng.uniform(-0.5, 0.5);
-        t.s[1] = rng.uniform(-0.5, 0.5);
-        t.a = static_cast<int>(rng.below(3));
-        t.s_next = t.s;
+    fill_around_origin(*model, 200, 1, StateVec{0.1, 0.0}, [](Transition& t, Rng&) {
         t.r = -1.0;
         t.terminal = true;
-        model->add(t);
-    }
-    model->add_start_state(StateVec{0.1, 0.0});
-    model->publish();
+    });
     DynaConfig cfg = small_config();
     cfg.readout = Readout::mean;
     cfg.alpha_scale = 1.0 / p.alpha;  // planning α = 1: Q(s, a) jumps to its target
@@ -118,18 +127,8 @@ TEST(Dyna, an_unreliable_prediction_ends_the_planning_episode_without_an_update)
     WeightTable table(1 << 14);
     auto model = make_lwr_model(p, LwrConfig{});
     // Next states scattered far beyond the state range: σ > range.
-    Rng rng(2);
-    for (int i = 0; i < 500; ++i) {
-        Transition t;
-        t.s[0] = rng.uniform(-0.5, 0.5);
-        t.s[1] = rng.uniform(-0.5, 0.5);
-        t.a = static_cast<int>(rng.below(3));
-        t.s_next = t.s;
-        t.s_next[0] += 20.0 * rng.normal();
-        model->add(t);
-    }
-    model->add_start_state(StateVec{0.0, 0.0});
-    model->publish();
+    fill_around_origin(*model, 500, 2, StateVec{0.0, 0.0},
+                       [](Transition& t, Rng& rng) { t.s_next[0] += 20.0 * rng.normal(); });
     Planner pl(p, table, *model, small_config(), nullptr, nullptr, 4);
     CHECK(!pl.step());
     CHECK(!pl.in_episode());
@@ -154,18 +153,7 @@ TEST(Dyna, a_prediction_beyond_a_state_range_is_counted_and_planned_from_as_pred
     const Problem p = integrator_problem();
     WeightTable table(1 << 14);
     auto model = make_lwr_model(p, LwrConfig{});
-    Rng rng(5);
-    for (int i = 0; i < 300; ++i) {
-        Transition t;
-        t.s[0] = rng.uniform(-0.5, 0.5);
-        t.s[1] = rng.uniform(-0.5, 0.5);
-        t.a = static_cast<int>(rng.below(3));
-        t.s_next = t.s;
-        t.s_next[1] += 3.0;
-        model->add(t);
-    }
-    model->add_start_state(StateVec{0.0, 0.0});
-    model->publish();
+    fill_around_origin(*model, 300, 5, StateVec{0.0, 0.0}, [](Transition& t, Rng&) { t.s_next[1] += 3.0; });
     ReportsVelocity env;
     DynaConfig cfg = small_config();
     cfg.readout = Readout::mean;
