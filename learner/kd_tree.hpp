@@ -3,22 +3,23 @@
 // dimension (DIM = dim S + dim A: 3, 6, 7, 5 for the four tasks; with DIM = -1 every query would
 // allocate), over the float input rows of a TransitionStore, plus periodic distance on angles.
 //
-// Periodic distance. A custom nanoflann metric cannot do it: the search prunes a subtree with the
-// per-axis distance to the splitting plane, and a wrapped plane distance is not a lower bound on
-// the wrapped distance to the points behind the plane, so neighbours across ±π would be lost.
-// Instead we search images of the query. With the query wrapped into the period, the periodic
-// distance is min over shifts σ ∈ {0, ±P} per periodic axis of the Euclidean distance from q + σ.
-// Every true k-nearest neighbour x (best shift σ*) is among the Euclidean k nearest of q + σ*
-// (anything closer to q + σ* is also periodically closer to q than x), so the union of the
-// per-image results, merged by index with the smaller distance, gives the periodic k nearest.
-// Only images that can beat the current k-th distance are searched: the image across the nearer
-// boundary, when the query lies within the k-th distance of it. Usually that is no extra search.
+// Periodic distance. nanoflann's own search cannot do it: it prunes a subtree with the distance
+// to the splitting plane alone, and the wrapped distance to a plane is not a lower bound on the
+// wrapped distance to the points behind it. So knn_periodic walks nanoflann's tree itself and
+// keeps each node's cell (the root's bounding box, narrowed by every split on the way down): the
+// periodic distance from the query to a cell's interval on an axis, the shorter of the way inside
+// the period and the way around it, is a true lower bound for every point of the cell, so the
+// usual pruning (lower bound × (1 + ε) against the k-th distance) stays exact at ε = 0 and keeps
+// the ε guarantee. A point is met once, at its periodic distance. Trees of one or two dimensions
+// (the pendulum's) instead search the query and its images across the nearer boundaries with
+// nanoflann and merge the results (knn_images), which is cheaper there.
 //
 // Thread-safety: a built tree is immutable and its queries are const (clean under TSan from many
 // threads); building allocates and must happen before the tree is shared (LwrModel does that).
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -108,7 +109,9 @@ public:
     KdTree(const float* pts, std::size_t n, std::size_t stride, std::size_t leaf_size = 12,
            const uint32_t* rows = nullptr)
         : own_(compact(pts, n, stride, rows)), data_{own_.data(), n},
-          index_(DIM, data_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size)) {}
+          index_(DIM, data_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size)) {
+        to_leaf_order();
+    }
     KdTree(const KdTree&) = delete;
     KdTree& operator=(const KdTree&) = delete;
 
@@ -122,46 +125,40 @@ public:
         if (data_.n == 0 || k <= 0) return 0;
         KdKnnResult rs(static_cast<uint32_t>(k), idx, d2);
         index_.findNeighbors(rs, q, nanoflann::SearchParams(32, eps, true));
-        return static_cast<int>(rs.size());
+        const int n = static_cast<int>(rs.size());
+        for (int i = 0; i < n; ++i) idx[i] = ids_[idx[i]];
+        return n;
     }
 
     // Periodic k nearest (see the header comment). period[j] > 0 marks a periodic axis whose
     // coordinates lie in [0, period[j]) (the store's wrapped, scaled angles); q must be too.
-    // Returns the number found; idx/d2 sorted by the periodic distance.
+    // The same ε guarantee as knn. Returns the number found; idx/d2 sorted by the periodic
+    // distance. Any thread; allocation-free; const.
     int knn_periodic(const float* q, int k, float eps, const float* period, uint32_t* idx, float* d2) const noexcept {
-        int n = knn(q, k, eps, idx, d2);
-        if (n == 0) return 0;
-        // Candidate shift per periodic axis: towards the nearer boundary, with its squared gap.
-        float shift[DIM];
-        float gap2[DIM];
-        int axes[DIM];
-        int na = 0;
+        if (data_.n == 0 || k <= 0) return 0;
+        if constexpr (DIM < 3) return knn_images(q, k, eps, period, idx, d2);
+        Walk w{q, {}, {}, {}, {}, 1.0f + eps, KdKnnResult(static_cast<uint32_t>(k), idx, d2), axes_.data(), axis_stride_, {}, {}};
+        bool any = false;
         for (int j = 0; j < DIM; ++j) {
-            if (period[j] <= 0.0f) continue;
-            const float below = q[j], above = period[j] - q[j];
-            shift[na] = below < above ? period[j] : -period[j];  // image lies beyond that boundary
-            const float g = below < above ? below : above;
-            gap2[na] = g * g;
-            axes[na] = j;
-            ++na;
+            // A non-periodic axis has an infinite period: the way around is never the shorter.
+            w.period[j] = period[j] > 0.0f ? period[j] : std::numeric_limits<float>::infinity();
+            any = any || period[j] > 0.0f;
         }
-        if (na == 0) return n;
-        float img[DIM];
-        uint32_t idx2[kMaxK];
-        float dd2[kMaxK];
-        // Every non-empty subset of periodic axes is one image (at most 2^2 - 1 = 3 for our tasks).
-        for (unsigned mask = 1; mask < (1u << na); ++mask) {
-            float lb = 0;
-            for (int m = 0; m < na; ++m)
-                if (mask & (1u << m)) lb += gap2[m];
-            const float worst = n < k ? std::numeric_limits<float>::max() : d2[n - 1];
-            if (lb * (1.0f + eps) > worst) continue;  // this image cannot contribute
-            for (int j = 0; j < DIM; ++j) img[j] = q[j];
-            for (int m = 0; m < na; ++m)
-                if (mask & (1u << m)) img[axes[m]] += shift[m];
-            const int n2 = knn(img, k < kMaxK ? k : kMaxK, eps, idx2, dd2);
-            n = merge(idx, d2, n, k, idx2, dd2, n2);
+        if (!any) return knn(q, k, eps, idx, d2);
+        for (int j = 0; j < DIM; ++j) {
+            w.qv[j] = V4{q[j], q[j], q[j], q[j]};
+            w.pv[j] = V4{w.period[j], w.period[j], w.period[j], w.period[j]};
         }
+        float lb = 0;
+        for (int j = 0; j < DIM; ++j) {
+            w.lo[j] = index_.root_bbox[static_cast<std::size_t>(j)].low;
+            w.hi[j] = index_.root_bbox[static_cast<std::size_t>(j)].high;
+            w.axis[j] = w.gap2(j, w.lo[j], w.hi[j]);
+            lb += w.axis[j];
+        }
+        w.visit(index_.root_node, lb);
+        const int n = static_cast<int>(w.result.size());
+        for (int i = 0; i < n; ++i) idx[i] = ids_[idx[i]];
         return n;
     }
 
@@ -193,6 +190,134 @@ public:
     }
 
 private:
+    using Node = typename Index::Node;
+    using V4 = float __attribute__((vector_size(16)));  // GCC vector extension: SSE2 or NEON
+    static constexpr V4 kLane = {0, 1, 2, 3};
+    static constexpr V4 kNever = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
+                                  std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity()};
+
+    // The periodic k nearest as the union of nanoflann's Euclidean searches of the query and of
+    // its images across the nearer boundary of each periodic axis, merged by index, each image
+    // searched only if it can still beat the k-th distance. Every true neighbour x (best shift σ*)
+    // is among the Euclidean k nearest of q + σ*. Cheaper than the walk below in one or two
+    // dimensions (the pendulum's trees: 3 % fewer instructions per planning update).
+    int knn_images(const float* q, int k, float eps, const float* period, uint32_t* idx, float* d2) const noexcept {
+        int n = knn(q, k, eps, idx, d2);
+        if (n == 0) return 0;
+        // Candidate shift per periodic axis: towards the nearer boundary, with its squared gap.
+        float shift[DIM];
+        float gap2[DIM];
+        int axes[DIM];
+        int na = 0;
+        for (int j = 0; j < DIM; ++j) {
+            if (period[j] <= 0.0f) continue;
+            const float below = q[j], above = period[j] - q[j];
+            shift[na] = below < above ? period[j] : -period[j];  // image lies beyond that boundary
+            const float g = below < above ? below : above;
+            gap2[na] = g * g;
+            axes[na] = j;
+            ++na;
+        }
+        if (na == 0) return n;
+        float img[DIM];
+        uint32_t idx2[kMaxK];
+        float dd2[kMaxK];
+        // Every non-empty subset of periodic axes is one image.
+        for (unsigned mask = 1; mask < (1u << na); ++mask) {
+            float lb = 0;
+            for (int m = 0; m < na; ++m)
+                if (mask & (1u << m)) lb += gap2[m];
+            const float worst = n < k ? std::numeric_limits<float>::max() : d2[n - 1];
+            if (lb * (1.0f + eps) > worst) continue;  // this image cannot contribute
+            for (int j = 0; j < DIM; ++j) img[j] = q[j];
+            for (int m = 0; m < na; ++m)
+                if (mask & (1u << m)) img[axes[m]] += shift[m];
+            const int n2 = knn(img, k < kMaxK ? k : kMaxK, eps, idx2, dd2);
+            n = merge(idx, d2, n, k, idx2, dd2, n2);
+        }
+        return n;
+    }
+
+    // One periodic search: the query, the current cell and its per-axis squared lower bounds.
+    struct Walk {
+        const float* q;
+        float period[DIM];
+        float lo[DIM], hi[DIM];
+        float axis[DIM];
+        float eps1;
+        KdKnnResult result;
+        const float* axes;   // axis-major points: axis j of position i at axes[j * stride + i]
+        std::size_t stride;
+        V4 qv[DIM], pv[DIM];  // the query and the periods, broadcast
+
+        // Squared periodic distance from q[j] to the interval [l, h] of axis j (0 inside it):
+        // the direct way, max(l - x, x - h, 0), or around the period, P + min(l - x, x - h),
+        // whichever is shorter (branch-free; an infinite period never goes around).
+        float gap2(int j, float l, float h) const noexcept {
+            const float below = l - q[j], above = q[j] - h;
+            const float direct = std::max(std::max(below, above), 0.0f);
+            const float g = std::min(direct, period[j] + std::min(below, above));
+            return g * g;
+        }
+
+        // lb: the cell's squared lower bound, the sum of axis[].
+        void visit(const Node* node, float lb) noexcept {
+            if (node->child1 == nullptr && node->child2 == nullptr) {
+                // Four points at a time from the axis-major copy (a leaf's padding lanes are
+                // computed and dropped).
+                const float worst = result.worstDist();
+                const auto left = node->node_type.lr.left, right = node->node_type.lr.right;
+                for (auto i = left; i < right; i += 4) {
+                    V4 r = {0, 0, 0, 0};
+                    #pragma GCC unroll 8
+                    for (int j = 0; j < DIM; ++j) {
+                        V4 x;
+                        std::memcpy(&x, axes + static_cast<std::size_t>(j) * stride + i, sizeof x);
+                        V4 d = x - qv[j];
+                        d = d < 0 ? -d : d;
+                        const V4 w = pv[j] - d;
+                        d = w < d ? w : d;
+                        r += d * d;
+                    }
+                    if (right - i < 4) {  // lanes past the leaf's end do not count
+                        const float rest = static_cast<float>(right - i);
+                        r = kLane < rest ? r : kNever;
+                    }
+                    const float nearest = std::min(std::min(r[0], r[1]), std::min(r[2], r[3]));
+                    if (!(nearest < worst)) continue;  // the usual case once the set is full
+                    for (int m = 0; m < 4; ++m)
+                        if (r[m] < worst) result.addPoint(r[m], static_cast<uint32_t>(i) + static_cast<uint32_t>(m));
+                }
+                return;
+            }
+            // Children's cells on the split axis: child1 [lo, divlow], child2 [divhigh, hi].
+            // The nearer one first, then the other if it can still hold a closer point.
+            const int j = node->node_type.sub.divfeat;
+            const float l = lo[j], h = hi[j], a = axis[j];
+            const float low = node->node_type.sub.divlow, high = node->node_type.sub.divhigh;
+            const float g1 = gap2(j, l, low), g2 = gap2(j, high, h);
+            if (g1 <= g2) {
+                child(node->child1, j, l, low, g1, lb - a + g1);
+                child(node->child2, j, high, h, g2, lb - a + g2);
+            } else {
+                child(node->child2, j, high, h, g2, lb - a + g2);
+                child(node->child1, j, l, low, g1, lb - a + g1);
+            }
+            lo[j] = l;
+            hi[j] = h;
+            axis[j] = a;
+        }
+
+        // Visits a child whose cell is [l, h] on axis j, at lower bound b, unless it is pruned.
+        void child(const Node* c, int j, float l, float h, float g, float b) noexcept {
+            if (b * eps1 > result.worstDist()) return;
+            lo[j] = l;
+            hi[j] = h;
+            axis[j] = g;
+            visit(c, b);
+        }
+    };
+
     static std::vector<float> compact(const float* pts, std::size_t n, std::size_t stride, const uint32_t* rows) {
         std::vector<float> v(n * DIM);
         for (std::size_t i = 0; i < n; ++i) {
@@ -201,9 +326,37 @@ private:
         }
         return v;
     }
+
+    // Stores the points in the order of the tree's leaves, so that a leaf is one contiguous run
+    // of memory, and remembers each position's point index. nanoflann's tree holds only positions
+    // (vAcc) and cells, so renumbering the points by position changes no search.
+    void to_leaf_order() {
+        auto& acc = index_.vAcc;
+        ids_.assign(acc.begin(), acc.end());
+        std::vector<float> v(own_.size());
+        for (std::size_t i = 0; i < acc.size(); ++i) {
+            for (int d = 0; d < DIM; ++d)
+                v[i * DIM + static_cast<std::size_t>(d)] = own_[acc[i] * DIM + static_cast<std::size_t>(d)];
+            acc[i] = static_cast<uint32_t>(i);
+        }
+        own_.swap(v);
+        data_.pts = own_.data();  // index_ reads the points through data_
+        // The axis-major copy for knn_periodic's walk, padded so that a leaf's last block of
+        // four can be loaded whole.
+        if constexpr (DIM < 3) return;
+        axis_stride_ = acc.size() + 4;
+        axes_.assign(axis_stride_ * DIM, 0.0f);
+        for (std::size_t i = 0; i < acc.size(); ++i)
+            for (int d = 0; d < DIM; ++d)
+                axes_[static_cast<std::size_t>(d) * axis_stride_ + i] = own_[i * DIM + static_cast<std::size_t>(d)];
+    }
+
     std::vector<float> own_;
     Dataset data_;
     Index index_;
+    std::vector<uint32_t> ids_;  // point index of each leaf-order position
+    std::vector<float> axes_;    // the points again, axis-major (knn_periodic's walk)
+    std::size_t axis_stride_ = 0;
 };
 
 }  // namespace rtdyna::learner

@@ -21,19 +21,22 @@ std::vector<float> random_points(int n, int dim, uint64_t seed) {
     return pts;
 }
 
+// Squared distance of point i from q, periodic where period[d] > 0.
+float distance2(const std::vector<float>& pts, int dim, uint32_t i, const float* q, const float* period) {
+    float s = 0;
+    for (int d = 0; d < dim; ++d) {
+        float z = std::fabs(pts[i * kStride + d] - q[d]);
+        if (period[d] > 0) z = std::min(z, period[d] - z);
+        s += z * z;
+    }
+    return s;
+}
+
 // Brute force squared distances, periodic where period[d] > 0; sorted ascending.
 std::vector<std::pair<float, uint32_t>> brute(const std::vector<float>& pts, int n, int dim, const float* q,
                                               const float* period) {
     std::vector<std::pair<float, uint32_t>> all;
-    for (int i = 0; i < n; ++i) {
-        float s = 0;
-        for (int d = 0; d < dim; ++d) {
-            float z = std::fabs(pts[i * kStride + d] - q[d]);
-            if (period[d] > 0) z = std::min(z, period[d] - z);
-            s += z * z;
-        }
-        all.push_back({s, static_cast<uint32_t>(i)});
-    }
+    for (int i = 0; i < n; ++i) all.push_back({distance2(pts, dim, static_cast<uint32_t>(i), q, period), static_cast<uint32_t>(i)});
     std::sort(all.begin(), all.end());
     return all;
 }
@@ -54,7 +57,11 @@ void check_exact_against_brute_force(const float* period, uint64_t seed) {
         const int got = tree.knn_periodic(q, k, 0.0f, period, idx, d2);
         CHECK_EQUAL(k, got);
         const auto ref = brute(pts, n, DIM, q, period);
-        for (int i = 0; i < k; ++i) DOUBLES_EQUAL(ref[i].first, d2[i], 1e-5);
+        for (int i = 0; i < k; ++i) {
+            DOUBLES_EQUAL(ref[i].first, d2[i], 1e-5);
+            // ... and the index reported is the point at that distance (the tree reorders its copy).
+            DOUBLES_EQUAL(distance2(pts, DIM, idx[i], q, period), d2[i], 1e-5);
+        }
     }
 }
 }  // namespace
@@ -69,7 +76,8 @@ TEST(KdTree, exact_search_agrees_with_brute_force_in_three_and_seven_dimensions)
 
 TEST(KdTree, periodic_search_finds_neighbours_across_plus_minus_pi) {
     const float one_periodic[8] = {1.0f};
-    check_exact_against_brute_force<3>(one_periodic, 3);
+    check_exact_against_brute_force<2>(one_periodic, 5);  // searched by images
+    check_exact_against_brute_force<3>(one_periodic, 3);  // by the walk of the cells
     const float two_periodic[8] = {1.0f, 0, 1.0f};
     check_exact_against_brute_force<6>(two_periodic, 4);
 }
@@ -90,21 +98,26 @@ TEST(KdTree, a_query_just_below_the_boundary_finds_a_point_just_above_it_first) 
     CHECK_EQUAL(2u, idx[1]);
 }
 
-TEST(KdTree, approximate_search_stays_within_its_error_bound) {
+TEST(KdTree, approximate_search_stays_within_its_error_bound_with_and_without_periodic_axes) {
     const int n = 5000, k = 28;
     const auto pts = random_points(n, 7, 9);
     KdTree<7> tree(pts.data(), n, kStride);
     const float none[8] = {};
+    const float two_periodic[8] = {1.0f, 0, 1.0f};
     const float eps = 0.5f;
     rtdyna::rt::Rng rng(10);
-    for (int t = 0; t < 100; ++t) {
-        float q[7];
-        for (float& x : q) x = static_cast<float>(rng.uniform());
-        uint32_t idx[64];
-        float d2[64];
-        CHECK_EQUAL(k, tree.knn_periodic(q, k, eps, none, idx, d2));
-        const auto ref = brute(pts, n, 7, q, none);
-        for (int i = 0; i < k; ++i) CHECK(d2[i] <= ref[i].first * (1 + eps) + 1e-6f);
+    for (const float* period : {none, two_periodic}) {
+        for (int t = 0; t < 100; ++t) {
+            float q[7];
+            for (float& x : q) x = static_cast<float>(rng.uniform());
+            if (t % 2 == 0) q[2] = 0.999f;  // near the boundary of a periodic axis
+            uint32_t idx[64];
+            float d2[64];
+            CHECK_EQUAL(k, tree.knn_periodic(q, k, eps, period, idx, d2));
+            const auto ref = brute(pts, n, 7, q, period);
+            for (int i = 0; i < k; ++i) CHECK(d2[i] <= ref[i].first * (1 + eps) + 1e-6f);
+            for (int i = 1; i < k; ++i) CHECK(d2[i - 1] <= d2[i]);
+        }
     }
 }
 
