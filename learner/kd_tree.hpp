@@ -104,13 +104,12 @@ public:
 
     // Builds the tree over rows [0, n) of `stride` floats (rows rows[0 .. n) when a row list is
     // given), whose first DIM floats are the coordinates, copied into the tree. Allocates; not for
-    // the real-time path. Indices returned by the searches are point indices (positions in
-    // `rows` when given).
+    // the real-time path. Indices returned by the searches are those row numbers.
     KdTree(const float* pts, std::size_t n, std::size_t stride, std::size_t leaf_size = 12,
            const uint32_t* rows = nullptr)
         : own_(compact(pts, n, stride, rows)), data_{own_.data(), n},
           index_(DIM, data_, nanoflann::KDTreeSingleIndexAdaptorParams(leaf_size)) {
-        to_leaf_order();
+        to_leaf_order(rows);
     }
     KdTree(const KdTree&) = delete;
     KdTree& operator=(const KdTree&) = delete;
@@ -137,17 +136,15 @@ public:
     int knn_periodic(const float* q, int k, float eps, const float* period, uint32_t* idx, float* d2) const noexcept {
         if (data_.n == 0 || k <= 0) return 0;
         if constexpr (DIM < 3) return knn_images(q, k, eps, period, idx, d2);
-        Walk w{q, {}, {}, {}, {}, 1.0f + eps, KdKnnResult(static_cast<uint32_t>(k), idx, d2), axes_.data(), axis_stride_, {}, {}};
         bool any = false;
+        for (int j = 0; j < DIM; ++j) any = any || period[j] > 0.0f;
+        if (!any) return knn(q, k, eps, idx, d2);
+        Walk w{q, {}, {}, {}, 1.0f + eps, KdKnnResult(static_cast<uint32_t>(k), idx, d2), axes_.data(), axis_stride_, {}, {}};
         for (int j = 0; j < DIM; ++j) {
             // A non-periodic axis has an infinite period: the way around is never the shorter.
-            w.period[j] = period[j] > 0.0f ? period[j] : std::numeric_limits<float>::infinity();
-            any = any || period[j] > 0.0f;
-        }
-        if (!any) return knn(q, k, eps, idx, d2);
-        for (int j = 0; j < DIM; ++j) {
+            const float p = period[j] > 0.0f ? period[j] : std::numeric_limits<float>::infinity();
             w.qv[j] = V4{q[j], q[j], q[j], q[j]};
-            w.pv[j] = V4{w.period[j], w.period[j], w.period[j], w.period[j]};
+            w.pv[j] = V4{p, p, p, p};
         }
         float lb = 0;
         for (int j = 0; j < DIM; ++j) {
@@ -241,14 +238,13 @@ private:
     // One periodic search: the query, the current cell and its per-axis squared lower bounds.
     struct Walk {
         const float* q;
-        float period[DIM];
         float lo[DIM], hi[DIM];
         float axis[DIM];
         float eps1;
         KdKnnResult result;
         const float* axes;   // axis-major points: axis j of position i at axes[j * stride + i]
         std::size_t stride;
-        V4 qv[DIM], pv[DIM];  // the query and the periods, broadcast
+        V4 qv[DIM], pv[DIM];  // the query and the periods (infinite if not periodic), broadcast
 
         // Squared periodic distance from q[j] to the interval [l, h] of axis j (0 inside it):
         // the direct way, max(l - x, x - h, 0), or around the period, P + min(l - x, x - h),
@@ -256,7 +252,7 @@ private:
         float gap2(int j, float l, float h) const noexcept {
             const float below = l - q[j], above = q[j] - h;
             const float direct = std::max(std::max(below, above), 0.0f);
-            const float g = std::min(direct, period[j] + std::min(below, above));
+            const float g = std::min(direct, pv[j][0] + std::min(below, above));
             return g * g;
         }
 
@@ -328,13 +324,14 @@ private:
     }
 
     // Stores the points in the order of the tree's leaves, so that a leaf is one contiguous run
-    // of memory, and remembers each position's point index. nanoflann's tree holds only positions
+    // of memory, and remembers each position's row number. nanoflann's tree holds only positions
     // (vAcc) and cells, so renumbering the points by position changes no search.
-    void to_leaf_order() {
+    void to_leaf_order(const uint32_t* rows) {
         auto& acc = index_.vAcc;
-        ids_.assign(acc.begin(), acc.end());
+        ids_.resize(acc.size());
         std::vector<float> v(own_.size());
         for (std::size_t i = 0; i < acc.size(); ++i) {
+            ids_[i] = rows ? rows[acc[i]] : acc[i];
             for (int d = 0; d < DIM; ++d)
                 v[i * DIM + static_cast<std::size_t>(d)] = own_[acc[i] * DIM + static_cast<std::size_t>(d)];
             acc[i] = static_cast<uint32_t>(i);
@@ -354,7 +351,7 @@ private:
     std::vector<float> own_;
     Dataset data_;
     Index index_;
-    std::vector<uint32_t> ids_;  // point index of each leaf-order position
+    std::vector<uint32_t> ids_;  // row number of each leaf-order position
     std::vector<float> axes_;    // the points again, axis-major (knn_periodic's walk)
     std::size_t axis_stride_ = 0;
 };

@@ -102,12 +102,13 @@ public:
         Snapshot* next = new Snapshot;
         next->n = n;
         next->starts = starts;
-        for (std::size_t i = 0; i < n; ++i) next->rows[static_cast<std::size_t>(store_.raw(i).a)].push_back(static_cast<uint32_t>(i));
+        std::array<std::vector<uint32_t>, kMaxActions> rows;  // the store rows of each action
+        for (std::size_t i = 0; i < n; ++i) rows[static_cast<std::size_t>(store_.raw(i).a)].push_back(static_cast<uint32_t>(i));
         for (int a = 0; a < space_.action_count; ++a) {
-            auto& rows = next->rows[static_cast<std::size_t>(a)];
-            if (!rows.empty())
+            const auto& rows_a = rows[static_cast<std::size_t>(a)];
+            if (!rows_a.empty())
                 next->trees[static_cast<std::size_t>(a)] =
-                    std::make_unique<Tree>(store_.input(0), rows.size(), TransitionStore::kStride, cfg_.leaf_size, rows.data());
+                    std::make_unique<Tree>(store_.input(0), rows_a.size(), TransitionStore::kStride, cfg_.leaf_size, rows_a.data());
         }
         Snapshot* old = current_.exchange(next, std::memory_order_seq_cst);
         rebuilds_.fetch_add(1, std::memory_order_relaxed);
@@ -128,10 +129,9 @@ public:
     std::size_t live_snapshots() const noexcept { return retired_.size() + (current_.load() ? 1 : 0); }
 
 private:
-    // Immutable once published. rows[a]: the store rows of action a, which trees[a] indexes.
+    // Immutable once published. trees[a]: the store rows of action a (searches return row numbers).
     struct Snapshot {
         std::array<std::unique_ptr<Tree>, kMaxActions> trees;
-        std::array<std::vector<uint32_t>, kMaxActions> rows;
         std::size_t n = 0;
         std::size_t starts = 0;
     };
@@ -194,11 +194,7 @@ private:
             const float eps = m_.cfg_.eps;
             const float* period = m_.space_.period.data();
             int n = 0;
-            if (const Tree* t = snap_->trees[static_cast<std::size_t>(a)].get()) {
-                n = t->knn_periodic(q, K, eps, period, idx, d2);
-                const uint32_t* rows = snap_->rows[static_cast<std::size_t>(a)].data();
-                for (int i = 0; i < n; ++i) idx[i] = rows[idx[i]];
-            }
+            if (const Tree* t = snap_->trees[static_cast<std::size_t>(a)].get()) n = t->knn_periodic(q, K, eps, period, idx, d2);
             for (int b = 0; b < m_.space_.action_count; ++b) {
                 const Tree* t = snap_->trees[static_cast<std::size_t>(b)].get();
                 if (b == a || !t) continue;
@@ -207,11 +203,7 @@ private:
                 uint32_t bi[K];
                 float bd[K];
                 const int nb = t->knn_periodic(q, K, eps, period, bi, bd);
-                const uint32_t* rows = snap_->rows[static_cast<std::size_t>(b)].data();
-                for (int i = 0; i < nb; ++i) {
-                    bi[i] = rows[bi[i]];
-                    bd[i] += g;
-                }
+                for (int i = 0; i < nb; ++i) bd[i] += g;
                 n = Tree::merge(idx, d2, n, K, bi, bd, nb);
             }
             return n;
