@@ -14,6 +14,11 @@
 // (the pendulum's) instead search the query and its images across the nearer boundaries with
 // nanoflann and merge the results (knn_images), which is cheaper there.
 //
+// Small trees. With k = 4·dim neighbours in a few hundred points, a search visits most leaves
+// anyway, and a leaf visit costs more than a point scanned. So a tree whose builder calls
+// choose_search() may instead compute every point's distance and select the k nearest (scan(),
+// exact). The choice is made once per tree, from its points.
+//
 // Thread-safety: a built tree is immutable and its queries are const (clean under TSan from many
 // threads); building allocates and must happen before the tree is shared (LwrModel does that).
 #include <algorithm>
@@ -116,12 +121,38 @@ public:
 
     std::size_t size() const noexcept { return data_.n; }
 
+    // The builder, once, before the tree is shared: should searches for k neighbours scan every
+    // point (scan(), exact) rather than search the tree? Yes when the tree search, for a few of
+    // the tree's own points as queries, examines more than kScanFraction of the points: in a
+    // small tree, k neighbours lie in most of the leaves, and a leaf visit costs more than a
+    // scanned point. Depends on the points alone, so a lockstep run stays deterministic.
+    // period as for knn_periodic (nullptr: none). Returns the verdict.
+    bool choose_search(int k, float eps, const float* period) noexcept {
+        scan_ = false;
+        const std::size_t n = data_.n;
+        if (n == 0 || n > kScanLimit || k <= 0 || k > kMaxK) return false;
+        constexpr std::size_t kProbes = 8;
+        std::size_t examined = 0;
+        uint32_t idx[kMaxK];
+        float d2[kMaxK];
+        for (std::size_t p = 0; p < kProbes; ++p) {
+            const float* q = own_.data() + (2 * p + 1) * n / (2 * kProbes) * DIM;
+            Walk w = start_walk(q, k, eps, period, idx, d2);
+            w.visit(index_.root_node, w.root_bound);
+            examined += w.examined;
+        }
+        scan_ = static_cast<double>(examined) > kScanFraction * static_cast<double>(kProbes * n);
+        return scan_;
+    }
+    bool scans() const noexcept { return scan_; }
+
     // Euclidean k nearest of q (sorted ascending, squared distances). eps: approximate search,
     // every reported distance² is within (1 + eps) of the true one (nanoflann prunes on squared
     // distances). Returns the number found (< k only if the tree holds fewer points).
     // Any thread; allocation-free; const.
     int knn(const float* q, int k, float eps, uint32_t* idx, float* d2) const noexcept {
         if (data_.n == 0 || k <= 0) return 0;
+        if (scan_) return scan(q, k, nullptr, idx, d2);
         KdKnnResult rs(static_cast<uint32_t>(k), idx, d2);
         index_.findNeighbors(rs, q, nanoflann::SearchParams(32, eps, true));
         const int n = static_cast<int>(rs.size());
@@ -135,31 +166,24 @@ public:
     // distance. Any thread; allocation-free; const.
     int knn_periodic(const float* q, int k, float eps, const float* period, uint32_t* idx, float* d2) const noexcept {
         if (data_.n == 0 || k <= 0) return 0;
+        if (scan_) return scan(q, k, period, idx, d2);
         if constexpr (DIM < 3) return knn_images(q, k, eps, period, idx, d2);
         bool any = false;
         for (int j = 0; j < DIM; ++j) any = any || period[j] > 0.0f;
         if (!any) return knn(q, k, eps, idx, d2);
-        Walk w{q, {}, {}, {}, 1.0f + eps, KdKnnResult(static_cast<uint32_t>(k), idx, d2), axes_.data(), axis_stride_, {}, {}};
-        for (int j = 0; j < DIM; ++j) {
-            // A non-periodic axis has an infinite period: the way around is never the shorter.
-            const float p = period[j] > 0.0f ? period[j] : std::numeric_limits<float>::infinity();
-            w.qv[j] = V4{q[j], q[j], q[j], q[j]};
-            w.pv[j] = V4{p, p, p, p};
-        }
-        float lb = 0;
-        for (int j = 0; j < DIM; ++j) {
-            w.lo[j] = index_.root_bbox[static_cast<std::size_t>(j)].low;
-            w.hi[j] = index_.root_bbox[static_cast<std::size_t>(j)].high;
-            w.axis[j] = w.gap2(j, w.lo[j], w.hi[j]);
-            lb += w.axis[j];
-        }
-        w.visit(index_.root_node, lb);
+        Walk w = start_walk(q, k, eps, period, idx, d2);
+        w.visit(index_.root_node, w.root_bound);
         const int n = static_cast<int>(w.result.size());
         for (int i = 0; i < n; ++i) idx[i] = ids_[idx[i]];
         return n;
     }
 
     static constexpr int kMaxK = 64;
+    // Trees of at most this many points may be scanned whole instead of searched (choose_search).
+    // The fraction is where the two ways cost the same instructions per planning update on the
+    // four tasks (docs/RESULTS.md, "Small trees scanned whole").
+    static constexpr std::size_t kScanLimit = 4096;
+    static constexpr double kScanFraction = 0.15;
 
     // Merge sorted (b) into sorted (a, size na, capacity k): union by index, smaller distance.
     // Returns the new size of a.
@@ -190,6 +214,10 @@ private:
     using Node = typename Index::Node;
     using V4 = float __attribute__((vector_size(16)));  // GCC vector extension: SSE2 or NEON
     static constexpr V4 kLane = {0, 1, 2, 3};
+    using V8 = float __attribute__((vector_size(32)));  // AVX, or two SSE2 / NEON halves
+    static constexpr V8 kLane8 = {0, 1, 2, 3, 4, 5, 6, 7};
+    static constexpr float kInf = std::numeric_limits<float>::infinity();
+    static constexpr V8 kNever8 = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
     static constexpr V4 kNever = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
                                   std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity()};
 
@@ -235,6 +263,96 @@ private:
         return n;
     }
 
+    // Every point's distance, eight at a time from the axis-major copy; then the k smallest by
+    // selection. The k-th smallest of the blocks' minima bounds the k-th distance from above (k
+    // blocks each hold a point at least that near), so only points within it are candidates, all
+    // in at most k blocks (more only on ties). Exact (no ε). Its buffers take 28 KiB of stack.
+    static constexpr std::size_t kMaxCandidates = 16 * kMaxK;
+    static float key_distance(uint64_t key) noexcept {
+        const auto bits = static_cast<uint32_t>(key >> 32);
+        float d;
+        std::memcpy(&d, &bits, sizeof d);
+        return d;
+    }
+
+    int scan(const float* q, int k, const float* period, uint32_t* idx, float* d2) const noexcept {
+        V8 qv[DIM], pv[DIM];
+        for (int j = 0; j < DIM; ++j) {
+            const float p = period && period[j] > 0.0f ? period[j] : kInf;
+            for (int m = 0; m < 8; ++m) {
+                qv[j][m] = q[j];
+                pv[j][m] = p;
+            }
+        }
+        const std::size_t n = data_.n;
+        const std::size_t blocks = (n + 7) / 8;
+        V8 dist[kScanLimit / 8];
+        float block_min[kScanLimit / 8];
+        const float* axes = axes_.data();
+        for (std::size_t b = 0; b < blocks; ++b) {
+            const std::size_t i = 8 * b;
+            V8 r = {0, 0, 0, 0, 0, 0, 0, 0};
+            #pragma GCC unroll 8
+            for (int j = 0; j < DIM; ++j) {
+                V8 x;
+                std::memcpy(&x, axes + static_cast<std::size_t>(j) * axis_stride_ + i, sizeof x);
+                V8 d = x - qv[j];
+                d = d < 0 ? -d : d;
+                const V8 w = pv[j] - d;
+                d = w < d ? w : d;
+                r += d * d;
+            }
+            if (n - i < 8) {  // lanes past the end do not count
+                const float rest = static_cast<float>(n - i);
+                r = kLane8 < rest ? r : kNever8;
+            }
+            dist[b] = r;
+            V8 h = __builtin_shufflevector(r, r, 4, 5, 6, 7, 0, 1, 2, 3);
+            h = h < r ? h : r;
+            V8 h2 = __builtin_shufflevector(h, h, 2, 3, 0, 1, 6, 7, 4, 5);
+            h = h2 < h ? h2 : h;
+            h2 = __builtin_shufflevector(h, h, 1, 0, 3, 2, 5, 4, 7, 6);
+            h = h2 < h ? h2 : h;
+            block_min[b] = h[0];
+        }
+        const std::size_t want = std::min(static_cast<std::size_t>(k), n);
+        float tau = kInf;
+        if (blocks > want) {
+            float m[kScanLimit / 8];
+            std::copy(block_min, block_min + blocks, m);
+            std::nth_element(m, m + want - 1, m + blocks);
+            tau = m[want - 1];
+        }
+        // A candidate is its distance's bits (ordered as the distances: both non-negative) above
+        // its position, so one integer comparison orders by distance, then by position.
+        uint64_t cand[kMaxCandidates];
+        std::size_t nc = 0;
+        for (std::size_t b = 0; b < blocks; ++b) {
+            if (!(block_min[b] <= tau)) continue;
+            if (nc + 8 > kMaxCandidates) {  // only with many equal distances: keep the best `want`
+                std::nth_element(cand, cand + want - 1, cand + nc);
+                nc = want;
+                tau = key_distance(cand[want - 1]);
+            }
+            for (int m = 0; m < 8; ++m) {
+                const float d = dist[b][m];
+                uint32_t bits;
+                std::memcpy(&bits, &d, sizeof bits);
+                cand[nc] = uint64_t{bits} << 32 | (8 * b + static_cast<std::size_t>(m));
+                nc += d <= tau;
+            }
+        }
+        const std::size_t found = std::min(want, nc);
+        if (found == 0) return 0;  // a NaN query: no distance is <= tau
+        std::nth_element(cand, cand + found - 1, cand + nc);
+        std::sort(cand, cand + found);
+        for (std::size_t m = 0; m < found; ++m) {
+            idx[m] = ids_[static_cast<uint32_t>(cand[m])];
+            d2[m] = key_distance(cand[m]);
+        }
+        return static_cast<int>(found);
+    }
+
     // One periodic search: the query, the current cell and its per-axis squared lower bounds.
     struct Walk {
         const float* q;
@@ -245,6 +363,8 @@ private:
         const float* axes;   // axis-major points: axis j of position i at axes[j * stride + i]
         std::size_t stride;
         V4 qv[DIM], pv[DIM];  // the query and the periods (infinite if not periodic), broadcast
+        float root_bound = 0;       // the root cell's squared lower bound
+        std::size_t examined = 0;   // points whose distance was computed (choose_search)
 
         // Squared periodic distance from q[j] to the interval [l, h] of axis j (0 inside it):
         // the direct way, max(l - x, x - h, 0), or around the period, P + min(l - x, x - h),
@@ -261,8 +381,9 @@ private:
             if (node->child1 == nullptr && node->child2 == nullptr) {
                 // Four points at a time from the axis-major copy (a leaf's padding lanes are
                 // computed and dropped).
-                const float worst = result.worstDist();
+                float worst = result.worstDist();
                 const auto left = node->node_type.lr.left, right = node->node_type.lr.right;
+                examined += right - left;
                 for (auto i = left; i < right; i += 4) {
                     V4 r = {0, 0, 0, 0};
                     #pragma GCC unroll 8
@@ -283,6 +404,7 @@ private:
                     if (!(nearest < worst)) continue;  // the usual case once the set is full
                     for (int m = 0; m < 4; ++m)
                         if (r[m] < worst) result.addPoint(r[m], static_cast<uint32_t>(i) + static_cast<uint32_t>(m));
+                    worst = result.worstDist();
                 }
                 return;
             }
@@ -314,6 +436,24 @@ private:
         }
     };
 
+    // A walk from the root: the root's cell and its bound. period may be null (none).
+    Walk start_walk(const float* q, int k, float eps, const float* period, uint32_t* idx, float* d2) const noexcept {
+        Walk w{q, {}, {}, {}, 1.0f + eps, KdKnnResult(static_cast<uint32_t>(k), idx, d2), axes_.data(), axis_stride_, {}, {}};
+        for (int j = 0; j < DIM; ++j) {
+            // A non-periodic axis has an infinite period: the way around is never the shorter.
+            const float p = period && period[j] > 0.0f ? period[j] : kInf;
+            w.qv[j] = V4{q[j], q[j], q[j], q[j]};
+            w.pv[j] = V4{p, p, p, p};
+        }
+        for (int j = 0; j < DIM; ++j) {
+            w.lo[j] = index_.root_bbox[static_cast<std::size_t>(j)].low;
+            w.hi[j] = index_.root_bbox[static_cast<std::size_t>(j)].high;
+            w.axis[j] = w.gap2(j, w.lo[j], w.hi[j]);
+            w.root_bound += w.axis[j];
+        }
+        return w;
+    }
+
     static std::vector<float> compact(const float* pts, std::size_t n, std::size_t stride, const uint32_t* rows) {
         std::vector<float> v(n * DIM);
         for (std::size_t i = 0; i < n; ++i) {
@@ -338,10 +478,9 @@ private:
         }
         own_.swap(v);
         data_.pts = own_.data();  // index_ reads the points through data_
-        // The axis-major copy for knn_periodic's walk, padded so that a leaf's last block of
-        // four can be loaded whole.
-        if constexpr (DIM < 3) return;
-        axis_stride_ = acc.size() + 4;
+        // The axis-major copy for the walk and the scan, padded so that a last block of eight
+        // can be loaded whole.
+        axis_stride_ = acc.size() + 8;
         axes_.assign(axis_stride_ * DIM, 0.0f);
         for (std::size_t i = 0; i < acc.size(); ++i)
             for (int d = 0; d < DIM; ++d)
@@ -352,8 +491,9 @@ private:
     Dataset data_;
     Index index_;
     std::vector<uint32_t> ids_;  // row number of each leaf-order position
-    std::vector<float> axes_;    // the points again, axis-major (knn_periodic's walk)
+    std::vector<float> axes_;    // the points again, axis-major (the walk and the scan)
     std::size_t axis_stride_ = 0;
+    bool scan_ = false;  // choose_search's verdict
 };
 
 }  // namespace rtdyna::learner

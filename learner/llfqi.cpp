@@ -415,6 +415,7 @@ private:
         Slot& sl = slots_[cur_.load(std::memory_order_relaxed)];
         try {
             sl.tree = std::make_unique<Tree>(store_.input(0), n, TransitionStore::kStride);
+            sl.tree->choose_search(K, cfg_.knn_eps, sp_.period.data());
         } catch (...) {
             return;  // out of memory for a tree: keep the old tree and caches (still consistent)
         }
@@ -471,6 +472,7 @@ private:
             Slot& sl = slots_[next];
             try {
                 sl.tree = std::make_unique<Tree>(store_.input(0), n, TransitionStore::kStride);
+                sl.tree->choose_search(K, cfg_.knn_eps, sp_.period.data());
             } catch (...) {
                 std::this_thread::sleep_for(std::chrono::milliseconds(100));  // out of memory: retry later
                 continue;

@@ -106,9 +106,10 @@ public:
         for (std::size_t i = 0; i < n; ++i) rows[static_cast<std::size_t>(store_.raw(i).a)].push_back(static_cast<uint32_t>(i));
         for (int a = 0; a < space_.action_count; ++a) {
             const auto& rows_a = rows[static_cast<std::size_t>(a)];
-            if (!rows_a.empty())
-                next->trees[static_cast<std::size_t>(a)] =
-                    std::make_unique<Tree>(store_.input(0), rows_a.size(), TransitionStore::kStride, cfg_.leaf_size, rows_a.data());
+            if (rows_a.empty()) continue;
+            auto tree = std::make_unique<Tree>(store_.input(0), rows_a.size(), TransitionStore::kStride, cfg_.leaf_size, rows_a.data());
+            tree->choose_search(K, cfg_.eps, space_.period.data());
+            next->trees[static_cast<std::size_t>(a)] = std::move(tree);
         }
         Snapshot* old = current_.exchange(next, std::memory_order_seq_cst);
         rebuilds_.fetch_add(1, std::memory_order_relaxed);

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "learner/kd_tree.hpp"
+#include "rt/alloc_guard.hpp"
 #include "rt/rng.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -41,11 +42,10 @@ std::vector<std::pair<float, uint32_t>> brute(const std::vector<float>& pts, int
     return all;
 }
 
+// The searches of a built tree against brute force at ε = 0, for queries all over the unit cube.
 template <int DIM>
-void check_exact_against_brute_force(const float* period, uint64_t seed) {
-    const int n = 3000, k = 4 * DIM;
-    const auto pts = random_points(n, DIM, seed);
-    KdTree<DIM> tree(pts.data(), n, kStride);
+void check_queries(const KdTree<DIM>& tree, const std::vector<float>& pts, int n, int k, const float* period,
+                   uint64_t seed) {
     rtdyna::rt::Rng rng(seed + 1);
     for (int t = 0; t < 200; ++t) {
         float q[DIM];
@@ -55,14 +55,33 @@ void check_exact_against_brute_force(const float* period, uint64_t seed) {
         uint32_t idx[64];
         float d2[64];
         const int got = tree.knn_periodic(q, k, 0.0f, period, idx, d2);
-        CHECK_EQUAL(k, got);
+        CHECK_EQUAL(std::min(k, n), got);
         const auto ref = brute(pts, n, DIM, q, period);
-        for (int i = 0; i < k; ++i) {
+        for (int i = 0; i < got; ++i) {
             DOUBLES_EQUAL(ref[i].first, d2[i], 1e-5);
             // ... and the index reported is the point at that distance (the tree reorders its copy).
             DOUBLES_EQUAL(distance2(pts, DIM, idx[i], q, period), d2[i], 1e-5);
+            for (int j = 0; j < i; ++j) CHECK(idx[j] != idx[i]);  // each point once
         }
     }
+}
+
+template <int DIM>
+void check_exact_against_brute_force(const float* period, uint64_t seed) {
+    const int n = 3000, k = 4 * DIM;
+    const auto pts = random_points(n, DIM, seed);
+    KdTree<DIM> tree(pts.data(), n, kStride);
+    check_queries(tree, pts, n, k, period, seed);
+}
+
+// The same for a tree small enough to be scanned whole (choose_search says so).
+template <int DIM>
+void check_scan_against_brute_force(int n, const float* period, uint64_t seed) {
+    const int k = 4 * DIM;
+    const auto pts = random_points(n, DIM, seed);
+    KdTree<DIM> tree(pts.data(), static_cast<std::size_t>(n), kStride);
+    CHECK(tree.choose_search(k, 0.5f, period));
+    check_queries(tree, pts, n, k, period, seed);
 }
 }  // namespace
 
@@ -80,6 +99,82 @@ TEST(KdTree, periodic_search_finds_neighbours_across_plus_minus_pi) {
     check_exact_against_brute_force<3>(one_periodic, 3);  // by the walk of the cells
     const float two_periodic[8] = {1.0f, 0, 1.0f};
     check_exact_against_brute_force<6>(two_periodic, 4);
+}
+
+TEST(KdTree, a_small_tree_scanned_whole_agrees_with_brute_force) {
+    const float none[8] = {};
+    const float one_periodic[8] = {1.0f};
+    const float two_periodic[8] = {1.0f, 0, 1.0f};
+    check_scan_against_brute_force<2>(60, one_periodic, 21);
+    check_scan_against_brute_force<4>(300, two_periodic, 22);
+    check_scan_against_brute_force<6>(250, none, 23);
+    check_scan_against_brute_force<4>(13, two_periodic, 24);  // fewer points than k: all of them
+    check_scan_against_brute_force<4>(16, none, 25);          // exactly k
+}
+
+TEST(KdTree, a_scan_among_many_equal_distances_still_returns_the_nearest) {
+    // 1500 of 2000 points on one spot: more candidates tie with the k-th distance than their
+    // buffer holds, so they are cut back to the best k on the way; ten points nearer still must
+    // survive that.
+    const int n = 2000, k = 24, nearer = 10;
+    std::vector<float> pts(n * kStride, 0.0f);
+    for (int i = 0; i < n; ++i) {
+        pts[i * kStride + 0] = i < nearer ? 0.24f : i % 4 == 0 ? 0.75f : 0.25f;
+        pts[i * kStride + 1] = 0.5f;
+    }
+    KdTree<4> tree(pts.data(), n, kStride);
+    CHECK(tree.choose_search(k, 0.0f, nullptr));
+    const float q[4] = {0.24f, 0.5f, 0.0f, 0.0f};  // the nearer points come first in leaf order
+    uint32_t idx[64];
+    float d2[64];
+    CHECK_EQUAL(k, tree.knn(q, k, 0.0f, idx, d2));
+    for (int i = 0; i < k; ++i) {
+        if (i < nearer) {
+            CHECK(idx[i] < static_cast<uint32_t>(nearer));
+            DOUBLES_EQUAL(0.0, d2[i], 1e-12);
+        } else {
+            CHECK(idx[i] >= static_cast<uint32_t>(nearer) && idx[i] % 4 != 0);
+            DOUBLES_EQUAL(0.01 * 0.01, d2[i], 1e-7);
+        }
+        for (int j = 0; j < i; ++j) CHECK(idx[j] != idx[i]);
+    }
+}
+
+TEST(KdTree, the_search_is_chosen_from_the_points_scan_when_small_tree_search_when_large) {
+    const float two_periodic[8] = {1.0f, 0, 1.0f};
+    const auto small = random_points(300, 4, 31);
+    KdTree<4> a(small.data(), 300, kStride), b(small.data(), 300, kStride);
+    CHECK(a.choose_search(24, 0.5f, two_periodic));
+    CHECK(a.scans());
+    CHECK(b.choose_search(24, 0.5f, two_periodic));  // the same points, the same verdict
+    const auto large = random_points(4000, 2, 32);
+    KdTree<2> c(large.data(), 4000, kStride);
+    CHECK_FALSE(c.choose_search(12, 0.5f, nullptr));
+    CHECK_FALSE(c.scans());
+    const int huge = static_cast<int>(KdTree<4>::kScanLimit) + 1;  // never scanned, however dense
+    const auto many = random_points(huge, 4, 33);
+    KdTree<4> d(many.data(), static_cast<std::size_t>(huge), kStride);
+    CHECK_FALSE(d.choose_search(64, 0.5f, two_periodic));
+}
+
+TEST(KdTree, a_scanned_search_allocates_nothing) {
+    if (!rtdyna::rt::alloc_counting_active()) return;  // sanitizer build: no counting interposer
+    const float two_periodic[8] = {1.0f, 0, 1.0f};
+    const auto pts = random_points(400, 4, 41);
+    KdTree<4> tree(pts.data(), 400, kStride);
+    CHECK(tree.choose_search(24, 0.5f, two_periodic));
+    rtdyna::rt::Rng rng(42);
+    uint32_t idx[64];
+    float d2[64];
+    rtdyna::rt::AllocGuard guard;
+    int found = 0;
+    for (int t = 0; t < 1000; ++t) {
+        float q[4];
+        for (float& x : q) x = static_cast<float>(rng.uniform());
+        found += tree.knn_periodic(q, 24, 0.5f, two_periodic, idx, d2);
+    }
+    CHECK_EQUAL(0u, guard.allocs().allocations());
+    CHECK_EQUAL(24 * 1000, found);
 }
 
 TEST(KdTree, a_query_just_below_the_boundary_finds_a_point_just_above_it_first) {
