@@ -260,37 +260,41 @@ TEST(Lwr, a_prediction_allocates_nothing) {
 
 TEST(Lwr, a_prediction_on_a_periodic_four_dimensional_state_allocates_nothing) {
     // Trees of three or more dimensions with a periodic axis take kd_tree.hpp's own walk of the
-    // tree, not nanoflann's search: the test above (two dimensions) does not reach it.
+    // tree, or, while they are small, its scan of every point: the test above (two dimensions)
+    // reaches neither. 600 transitions make trees of about 200 points (scanned), 5000 of about
+    // 1700 (walked).
     if (!rtdyna::rt::alloc_counting_active()) return;  // sanitizer build: no counting interposer
     const Problem p = testing::synthetic_problem(4, true);
-    auto m = make_lwr_model(p, LwrConfig{});
-    Rng rng(15);
-    for (int i = 0; i < 5000; ++i) {
-        Transition t;
-        for (int d = 0; d < 4; ++d) t.s[d] = rng.uniform(p.state_lo[d], p.state_hi[d]);
-        t.a = static_cast<int>(rng.below(3));
-        t.s_next = t.s;
-        t.s_next[1] += 0.01 * (t.a - 1);
-        t.r = -1.0;
-        m->add(t);
-    }
-    m->publish();
-    auto rd = m->make_reader();
-    Prediction out;
-    StateVec s{};
-    rd->refresh();
-    CHECK(rd->predict(s, 0, Readout::stochastic, rng, out) == PredictStatus::ok);  // warm up
-    rtdyna::rt::AllocGuard guard;
-    int ok = 0;
-    for (int i = 0; i < 2000; ++i) {
+    for (int size : {600, 5000}) {
+        auto m = make_lwr_model(p, LwrConfig{});
+        Rng rng(15);
+        for (int i = 0; i < size; ++i) {
+            Transition t;
+            for (int d = 0; d < 4; ++d) t.s[d] = rng.uniform(p.state_lo[d], p.state_hi[d]);
+            t.a = static_cast<int>(rng.below(3));
+            t.s_next = t.s;
+            t.s_next[1] += 0.01 * (t.a - 1);
+            t.r = -1.0;
+            m->add(t);
+        }
+        m->publish();
+        auto rd = m->make_reader();
+        Prediction out;
+        StateVec s{};
         rd->refresh();
-        s[0] = i % 2 ? 3.1 : -3.1;  // near ±π: the walk goes around the period
-        for (int d = 1; d < 4; ++d) s[d] = rng.uniform(p.state_lo[d], p.state_hi[d]);
-        ok += rd->predict(s, static_cast<int>(rng.below(3)), Readout::stochastic, rng, out) == PredictStatus::ok;
+        CHECK(rd->predict(s, 0, Readout::stochastic, rng, out) == PredictStatus::ok);  // warm up
+        rtdyna::rt::AllocGuard guard;
+        int ok = 0;
+        for (int i = 0; i < 2000; ++i) {
+            rd->refresh();
+            s[0] = i % 2 ? 3.1 : -3.1;  // near ±π: the search goes around the period
+            for (int d = 1; d < 4; ++d) s[d] = rng.uniform(p.state_lo[d], p.state_hi[d]);
+            ok += rd->predict(s, static_cast<int>(rng.below(3)), Readout::stochastic, rng, out) == PredictStatus::ok;
+        }
+        CHECK_EQUAL(0u, guard.allocs().allocations());
+        CHECK_EQUAL(0u, guard.allocs().frees);
+        CHECK_EQUAL(2000, ok);
     }
-    CHECK_EQUAL(0u, guard.allocs().allocations());
-    CHECK_EQUAL(0u, guard.allocs().frees);
-    CHECK_EQUAL(2000, ok);
 }
 
 TEST(Lwr, per_action_trees_find_the_same_neighbours_as_brute_force_over_state_and_action) {
