@@ -217,9 +217,45 @@ private:
     using V8 = float __attribute__((vector_size(32)));  // AVX, or two SSE2 / NEON halves
     static constexpr V8 kLane8 = {0, 1, 2, 3, 4, 5, 6, 7};
     static constexpr float kInf = std::numeric_limits<float>::infinity();
-    static constexpr V8 kNever8 = {kInf, kInf, kInf, kInf, kInf, kInf, kInf, kInf};
-    static constexpr V4 kNever = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
-                                  std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity()};
+
+    // The query and the periods (infinite where not periodic; period may be null: none), one
+    // vector per axis with every lane the same.
+    template <class V>
+    static void broadcast(const float* q, const float* period, V* qv, V* pv) noexcept {
+        for (int j = 0; j < DIM; ++j) {
+            // A non-periodic axis has an infinite period: the way around is never the shorter.
+            const float p = period && period[j] > 0.0f ? period[j] : kInf;
+            qv[j] = V{} + q[j];
+            pv[j] = V{} + p;
+        }
+    }
+
+    // Squared periodic distances from the query (broadcast) of the points at positions i, i + 1,
+    // ... of the axis-major copy, one per lane; lanes from `valid` on are infinite (past a
+    // leaf's or the copy's end).
+    template <class V>
+    static V block_distance(const float* axes, std::size_t stride, std::size_t i, const V* qv, const V* pv,
+                            std::size_t valid) noexcept {
+        constexpr std::size_t kLanes = sizeof(V) / sizeof(float);
+        V r = {};
+        #pragma GCC unroll 8
+        for (int j = 0; j < DIM; ++j) {
+            V x;
+            std::memcpy(&x, axes + static_cast<std::size_t>(j) * stride + i, sizeof x);
+            V d = x - qv[j];
+            d = d < 0 ? -d : d;
+            const V w = pv[j] - d;
+            d = w < d ? w : d;
+            r += d * d;
+        }
+        if (valid < kLanes) {
+            V lane;
+            if constexpr (kLanes == 4) lane = kLane;
+            else lane = kLane8;
+            r = lane < static_cast<float>(valid) ? r : V{} + kInf;
+        }
+        return r;
+    }
 
     // The periodic k nearest as the union of nanoflann's Euclidean searches of the query and of
     // its images across the nearer boundary of each periodic axis, merged by index, each image
@@ -277,13 +313,7 @@ private:
 
     int scan(const float* q, int k, const float* period, uint32_t* idx, float* d2) const noexcept {
         V8 qv[DIM], pv[DIM];
-        for (int j = 0; j < DIM; ++j) {
-            const float p = period && period[j] > 0.0f ? period[j] : kInf;
-            for (int m = 0; m < 8; ++m) {
-                qv[j][m] = q[j];
-                pv[j][m] = p;
-            }
-        }
+        broadcast(q, period, qv, pv);
         const std::size_t n = data_.n;
         const std::size_t blocks = (n + 7) / 8;
         V8 dist[kScanLimit / 8];
@@ -291,21 +321,7 @@ private:
         const float* axes = axes_.data();
         for (std::size_t b = 0; b < blocks; ++b) {
             const std::size_t i = 8 * b;
-            V8 r = {0, 0, 0, 0, 0, 0, 0, 0};
-            #pragma GCC unroll 8
-            for (int j = 0; j < DIM; ++j) {
-                V8 x;
-                std::memcpy(&x, axes + static_cast<std::size_t>(j) * axis_stride_ + i, sizeof x);
-                V8 d = x - qv[j];
-                d = d < 0 ? -d : d;
-                const V8 w = pv[j] - d;
-                d = w < d ? w : d;
-                r += d * d;
-            }
-            if (n - i < 8) {  // lanes past the end do not count
-                const float rest = static_cast<float>(n - i);
-                r = kLane8 < rest ? r : kNever8;
-            }
+            const V8 r = block_distance(axes, axis_stride_, i, qv, pv, n - i);
             dist[b] = r;
             V8 h = __builtin_shufflevector(r, r, 4, 5, 6, 7, 0, 1, 2, 3);
             h = h < r ? h : r;
@@ -385,21 +401,7 @@ private:
                 const auto left = node->node_type.lr.left, right = node->node_type.lr.right;
                 examined += right - left;
                 for (auto i = left; i < right; i += 4) {
-                    V4 r = {0, 0, 0, 0};
-                    #pragma GCC unroll 8
-                    for (int j = 0; j < DIM; ++j) {
-                        V4 x;
-                        std::memcpy(&x, axes + static_cast<std::size_t>(j) * stride + i, sizeof x);
-                        V4 d = x - qv[j];
-                        d = d < 0 ? -d : d;
-                        const V4 w = pv[j] - d;
-                        d = w < d ? w : d;
-                        r += d * d;
-                    }
-                    if (right - i < 4) {  // lanes past the leaf's end do not count
-                        const float rest = static_cast<float>(right - i);
-                        r = kLane < rest ? r : kNever;
-                    }
+                    const V4 r = block_distance(axes, stride, i, qv, pv, right - i);
                     const float nearest = std::min(std::min(r[0], r[1]), std::min(r[2], r[3]));
                     if (!(nearest < worst)) continue;  // the usual case once the set is full
                     for (int m = 0; m < 4; ++m)
@@ -439,12 +441,7 @@ private:
     // A walk from the root: the root's cell and its bound. period may be null (none).
     Walk start_walk(const float* q, int k, float eps, const float* period, uint32_t* idx, float* d2) const noexcept {
         Walk w{q, {}, {}, {}, 1.0f + eps, KdKnnResult(static_cast<uint32_t>(k), idx, d2), axes_.data(), axis_stride_, {}, {}};
-        for (int j = 0; j < DIM; ++j) {
-            // A non-periodic axis has an infinite period: the way around is never the shorter.
-            const float p = period && period[j] > 0.0f ? period[j] : kInf;
-            w.qv[j] = V4{q[j], q[j], q[j], q[j]};
-            w.pv[j] = V4{p, p, p, p};
-        }
+        broadcast(q, period, w.qv, w.pv);
         for (int j = 0; j < DIM; ++j) {
             w.lo[j] = index_.root_bbox[static_cast<std::size_t>(j)].low;
             w.hi[j] = index_.root_bbox[static_cast<std::size_t>(j)].high;
