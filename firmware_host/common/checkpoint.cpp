@@ -275,7 +275,8 @@ CheckpointResult decode_checkpoint(const uint8_t* data, std::size_t n, Checkpoin
             case kWeights: {
                 if (len % sizeof(float) != 0) return bad("weights are not whole floats");
                 c.weights.resize(len / sizeof(float));
-                std::memcpy(c.weights.data(), data + kHeaderSize + offset, len);
+                // An empty section (a checkpoint without weights: LLFQI's) leaves data() null.
+                if (len > 0) std::memcpy(c.weights.data(), data + kHeaderSize + offset, len);
                 have_weights = true;
                 break;
             }
