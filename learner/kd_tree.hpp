@@ -26,8 +26,12 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 #include <nanoflann.hpp>
 
 namespace rtdyna::learner {
@@ -230,6 +234,30 @@ private:
         }
     }
 
+    // |v| by clearing the sign bits: one instruction, where a compare and a select took three.
+    using I4 = int32_t __attribute__((vector_size(16)));
+    using I8 = int32_t __attribute__((vector_size(32)));
+    template <class V>
+    static V abs(V v) noexcept {
+        using I = std::conditional_t<sizeof(V) == sizeof(I4), I4, I8>;
+        return reinterpret_cast<V>(reinterpret_cast<I>(v) & 0x7fffffff);
+    }
+
+    // Bit m set when lane m of the comparison c (all ones or zero per lane) holds.
+    static unsigned lane_mask(I8 c) noexcept {
+#if defined(__AVX__)
+        return static_cast<unsigned>(_mm256_movemask_ps(reinterpret_cast<__m256>(c)));
+#elif defined(__SSE2__)
+        const I4 lo = {c[0], c[1], c[2], c[3]}, hi = {c[4], c[5], c[6], c[7]};
+        return static_cast<unsigned>(_mm_movemask_ps(reinterpret_cast<__m128>(lo)) |
+                                     _mm_movemask_ps(reinterpret_cast<__m128>(hi)) << 4);
+#else
+        unsigned m = 0;
+        for (int l = 0; l < 8; ++l) m |= (static_cast<unsigned>(c[l]) & 1u) << l;
+        return m;
+#endif
+    }
+
     // Squared periodic distances from the query (broadcast) of the points at positions i, i + 1,
     // ... of the axis-major copy, one per lane; lanes from `valid` on are infinite (past a
     // leaf's or the copy's end).
@@ -242,8 +270,7 @@ private:
         for (int j = 0; j < DIM; ++j) {
             V x;
             std::memcpy(&x, axes + static_cast<std::size_t>(j) * stride + i, sizeof x);
-            V d = x - qv[j];
-            d = d < 0 ? -d : d;
+            V d = abs(x - qv[j]);
             const V w = pv[j] - d;
             d = w < d ? w : d;
             r += d * d;
@@ -350,12 +377,13 @@ private:
                 nc = want;
                 tau = key_distance(cand[want - 1]);
             }
-            for (int m = 0; m < 8; ++m) {
+            // Only the lanes within tau, found by one vector comparison: about a quarter of them.
+            for (unsigned lanes = lane_mask(dist[b] <= tau); lanes; lanes &= lanes - 1) {
+                const int m = __builtin_ctz(lanes);
                 const float d = dist[b][m];
                 uint32_t bits;
                 std::memcpy(&bits, &d, sizeof bits);
-                cand[nc] = uint64_t{bits} << 32 | (8 * b + static_cast<std::size_t>(m));
-                nc += d <= tau;
+                cand[nc++] = uint64_t{bits} << 32 | (8 * b + static_cast<std::size_t>(m));
             }
         }
         const std::size_t found = std::min(want, nc);

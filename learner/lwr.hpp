@@ -38,6 +38,7 @@ struct Lwr {
     // Four doubles, one neighbour per lane. Passed by reference only: by value its ABI would
     // depend on -march (GCC's -Wpsabi).
     typedef double V4 __attribute__((vector_size(4 * sizeof(double))));
+    typedef float F4 __attribute__((vector_size(4 * sizeof(float))));
     static constexpr int G = K / 4;  // vectors per neighbour column
 
     static double lanes(const V4& v) noexcept { return (v[0] + v[1]) + (v[2] + v[3]); }
@@ -52,6 +53,28 @@ struct Lwr {
         #pragma GCC unroll 8
         for (int g = 1; g < G; ++g) s += a[g] * b[g];
         return lanes(s);
+    }
+
+    // exp(x) for x in [-1, 0], four at a time: the weights' exp(-(d/h)²) always has d <= h.
+    // e^x = (e^(x/8))^8 with e^(x/8) by its Taylor series to degree 10 (remainder below 10^-17
+    // for |x/8| <= 1/8); three squarings multiply the relative error by 8, so the result is within
+    // a few units in the last place of std::exp (tests/learner/lwr_test.cpp checks 1e-14). It
+    // replaced 24 calls of std::exp per fit, about 1 100 of the two-link update's instructions.
+    static void exp_unit(const V4& x, V4& out) noexcept {
+        const V4 y = x * 0.125;
+        V4 p = y * (1.0 / 3628800.0) + 1.0 / 362880.0;
+        p = p * y + 1.0 / 40320.0;
+        p = p * y + 1.0 / 5040.0;
+        p = p * y + 1.0 / 720.0;
+        p = p * y + 1.0 / 120.0;
+        p = p * y + 1.0 / 24.0;
+        p = p * y + 1.0 / 6.0;
+        p = p * y + 0.5;
+        p = p * y + 1.0;
+        p = p * y + 1.0;
+        p = p * p;
+        p = p * p;
+        out = p * p;
     }
 
     // Fit on k neighbours (idx, squared distances d2 ascending) of the scaled query q.
@@ -75,24 +98,36 @@ struct Lwr {
         V4 W[G];     // w_i² of the neighbours 4g .. 4g + 3
         V4 Z[D][G];  // z_i: inputs relative to the query (x̃_i without its 1)
         V4 Y[O][G];  // y_i = [Δs, r, t]_i (Eq. 11)
+        V4 U[G];     // -(d_i/h)², in [-1, 0] since d2 is ascending
+        F4 zf[D][G];  // z_i in single precision, as the inputs are stored
         for (int i = 0; i < K; ++i) {
             const int g = i / 4, l = i % 4;
-            // Eq. 13: w = sqrt(exp(-(d/h)^2)), so w² = exp(-(d/h)²)
-            W[g][l] = std::exp(-static_cast<double>(d2[i]) * inv_h2);
+            U[g][l] = -static_cast<double>(d2[i]) * inv_h2;
             const float* x = store.input(idx[i]);
             #pragma GCC unroll 8
-            for (int j = 0; j < D; ++j) {
-                float z = x[j] - q[j];
-                if (period[j] > 0) {
-                    if (z > 0.5f * period[j]) z -= period[j];
-                    else if (z < -0.5f * period[j]) z += period[j];
-                }
-                Z[j][g][l] = z;
-            }
+            for (int j = 0; j < D; ++j) zf[j][g][l] = x[j] - q[j];
             const double* y = store.output(idx[i]);
             #pragma GCC unroll 8
             for (int o = 0; o < O; ++o) Y[o][g][l] = y[o];
         }
+        // Periodic axes: the shorter way round, four neighbours at a time (a branch per
+        // neighbour and axis cost more than the rest of the gather).
+        #pragma GCC unroll 8
+        for (int j = 0; j < D; ++j) {
+            const float p = period[j];
+            #pragma GCC unroll 8
+            for (int g = 0; g < G; ++g) {
+                F4 z = zf[j][g];
+                if (p > 0) {
+                    z = z > 0.5f * p ? z - p : z;
+                    z = z < -0.5f * p ? z + p : z;
+                }
+                Z[j][g] = __builtin_convertvector(z, V4);
+            }
+        }
+        // Eq. 13: w = sqrt(exp(-(d/h)^2)), so w² = exp(-(d/h)²)
+        #pragma GCC unroll 8
+        for (int g = 0; g < G; ++g) exp_unit(U[g], W[g]);
         // Eq. 16: M = AᵀA (lower triangle), C = AᵀB; row and column D belong to the intercept.
         V4 WZ[D][G];
         #pragma GCC unroll 8

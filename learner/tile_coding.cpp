@@ -24,6 +24,14 @@ constexpr uint64_t mix64(uint64_t z) noexcept {
     return z ^ (z >> 31);
 }
 
+// One odd multiplier per state dimension, and one for the tiling (hash_coords).
+constexpr std::array<uint64_t, kMaxStateDim + 1> multipliers() noexcept {
+    std::array<uint64_t, kMaxStateDim + 1> m{};
+    for (std::size_t d = 0; d < m.size(); ++d) m[d] = mix64(0x6A09E667F3BCC909ull + d) | 1u;
+    return m;
+}
+constexpr std::array<uint64_t, kMaxStateDim + 1> kMultiplier = multipliers();
+
 constexpr int64_t pos_mod(int64_t a, int64_t b) noexcept {  // b > 0, result in [0, b)
     const int64_t r = a % b;
     return r < 0 ? r + b : r;
@@ -96,13 +104,21 @@ void TileCoder::coords(const Ints& q, int tiling, Ints& c) const noexcept {
 }
 
 uint64_t TileCoder::hash_coords(int tiling, const Ints& c) const noexcept {
-    uint64_t h = mix64(0x6A09E667F3BCC909ull + static_cast<uint64_t>(tiling));
-    for (int d = 0; d < dim_; ++d) h = mix64(h ^ static_cast<uint64_t>(c[static_cast<std::size_t>(d)]));
-    return h;
+    // A multilinear hash, then one mix (one per tiling, where there was one per dimension). Two
+    // different (tiling, coordinates) agree before the mix only if sum_d (c_d - c'_d) m_d = 0
+    // mod 2^64. For odd m_d drawn at random that has probability 2^-(63 - j) when every
+    // difference is a multiple of 2^j, so at most 2^-43 per pair of tiles for coordinate
+    // differences below 2^20. These m_d are fixed constants from the same mix.
+    uint64_t h = kMultiplier[kMaxStateDim] * static_cast<uint64_t>(tiling + 1);
+    for (int d = 0; d < dim_; ++d)
+        h += kMultiplier[static_cast<std::size_t>(d)] * static_cast<uint64_t>(c[static_cast<std::size_t>(d)]);
+    return mix64(h);
 }
 
 uint64_t TileCoder::key(uint64_t h, int action) noexcept {
-    return mix64(h + 0x9E3779B97F4A7C15ull * static_cast<uint64_t>(action + 1));
+    // Adjacent weights for the actions of one tile (tile_coding.hpp says why). h is already a
+    // full-avalanche mix of the tile, so its low bits are as good as any for the slot.
+    return h + static_cast<uint64_t>(action);
 }
 
 void TileCoder::keys(const StateVec& s, int action, std::array<uint64_t, kTilings>& out) const noexcept {

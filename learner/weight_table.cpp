@@ -1,5 +1,6 @@
 #include "learner/weight_table.hpp"
 
+#include <new>
 #include <stdexcept>
 #include <string>
 
@@ -17,8 +18,11 @@ std::size_t checked_size(std::size_t size) {
 }  // namespace
 
 WeightTable::WeightTable(std::size_t size_pow2)
-    : size_(checked_size(size_pow2)), w_(new std::atomic<float>[size_]) {
-    fill(0.0f);
+    : size_(checked_size(size_pow2)),
+      mem_(size_ * sizeof(std::atomic<float>)),
+      w_(static_cast<std::atomic<float>*>(mem_.data())) {
+    // Begin each weight's lifetime (and fault the pages in, 2 MiB at a time where advised).
+    for (std::size_t i = 0; i < size_; ++i) new (&w_[i]) std::atomic<float>(0.0f);
 }
 
 void WeightTable::fill(float v) noexcept {

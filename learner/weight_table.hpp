@@ -13,14 +13,15 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
-#include <memory>
+
+#include "rt/huge_pages.hpp"
 
 namespace rtdyna::learner {
 
 // Default table size 2^24 weights (64 MiB). Measured with `learn hashstats` (docs/RESULTS.md):
-// the worst task, the two-link arm, writes ~470 000 distinct tiles in 10 000 s of SARSA(lambda);
-// at 2^24 about 2 % of them share a weight with another tile (8 % at 2^22, 35 % at 2^20);
-// the pendulum's ~14 000 tiles collide 0.04 % of the time.
+// the worst task, the two-link arm, writes ~460 000 distinct tiles in 10 000 s of SARSA(lambda);
+// at 2^24 about 2 % of them share a weight with another tile (10 % at 2^22, 35 % at 2^20);
+// the pendulum's ~14 000 tiles collide 0.06 % of the time.
 inline constexpr int kDefaultTableBits = 24;
 
 class WeightTable {
@@ -33,8 +34,9 @@ public:
         return size != 0 && (size & (size - 1)) == 0;
     }
 
-    // Setup code: allocates and zeroes size_pow2 weights. Throws std::invalid_argument
-    // (message names the problem) when size_pow2 is not a power of two.
+    // Setup code: allocates and zeroes size_pow2 weights, on 2 MiB pages where the kernel allows
+    // (rt/huge_pages.hpp says why). Throws std::invalid_argument (message names the problem) when
+    // size_pow2 is not a power of two, std::bad_alloc when the memory cannot be mapped.
     explicit WeightTable(std::size_t size_pow2);
 
     WeightTable(const WeightTable&) = delete;
@@ -59,12 +61,13 @@ public:
     void save(float* out) const noexcept;
     void load_all(const float* in) noexcept;
     // Direct access to the atomics, e.g. for writing a checkpoint without a copy.
-    const std::atomic<float>* data() const noexcept { return w_.get(); }
-    std::atomic<float>* data() noexcept { return w_.get(); }
+    const std::atomic<float>* data() const noexcept { return w_; }
+    std::atomic<float>* data() noexcept { return w_; }
 
 private:
     std::size_t size_;
-    std::unique_ptr<std::atomic<float>[]> w_;
+    rt::HugePageBuffer mem_;
+    std::atomic<float>* w_;
 };
 
 }  // namespace rtdyna::learner

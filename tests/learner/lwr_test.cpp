@@ -47,6 +47,23 @@ std::unique_ptr<Model> filled_model(int n, double noise, float eps, uint64_t see
 
 TEST_GROUP(Lwr){};
 
+TEST(Lwr, the_neighbour_weights_exp_agrees_with_std_exp_over_its_whole_range) {
+    using L = Lwr<4, 2>;
+    double worst = 0.0;
+    for (int i = 0; i <= 4000; i += 4) {
+        L::V4 x, y;
+        for (int l = 0; l < 4; ++l) x[l] = -(i + l) / 4003.0;
+        L::exp_unit(x, y);
+        for (int l = 0; l < 4; ++l) worst = std::max(worst, std::fabs(y[l] / std::exp(x[l]) - 1.0));
+    }
+    L::V4 ends = {0.0, -1.0, -0.5, -1e-300}, e;
+    L::exp_unit(ends, e);
+    DOUBLES_EQUAL(1.0, e[0], 0.0);
+    DOUBLES_EQUAL(std::exp(-1.0), e[1], 1e-15);
+    DOUBLES_EQUAL(1.0, e[3], 0.0);
+    CHECK_TRUE(worst < 1e-14);
+}
+
 TEST(Lwr, reproduces_a_linear_system_exactly_up_to_the_ridge) {
     auto m = filled_model(2000, 0.0, 0.0f, 1);
     auto rd = m->make_reader();
