@@ -10,6 +10,15 @@ namespace rtdyna::rt {
 
 HugePageBuffer::HugePageBuffer(std::size_t bytes) : bytes_(bytes) {
     if (bytes == 0) return;
+    if (bytes < kHugePage) {  // less than one huge page: a huge page would only waste memory
+        mapped_ = bytes;
+        p_ = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p_ == MAP_FAILED) {
+            p_ = nullptr;
+            throw std::bad_alloc();
+        }
+        return;
+    }
     mapped_ = (bytes + kHugePage - 1) / kHugePage * kHugePage;
     // Over-map by one huge page and trim, so that the kept range starts on a 2 MiB boundary:
     // the kernel can only back aligned 2 MiB ranges with a huge page.

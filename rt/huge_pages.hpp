@@ -8,8 +8,9 @@
 //
 // HugePageBuffer maps anonymous memory aligned to 2 MiB and asks for huge pages with
 // madvise(MADV_HUGEPAGE). That is a hint: where THP is off, or no huge page is free, the memory is
-// ordinary 4 KiB pages and everything works the same, only slower. The memory starts zeroed and
-// is not touched here (the owner's first write faults it in; mlockall locks it either way).
+// ordinary 4 KiB pages and everything works the same, only slower. Less than 2 MiB is mapped as
+// it is, without the hint. The memory starts zeroed and is not touched here (the owner's first
+// write faults it in; mlockall locks it either way).
 //
 // Setup code: construct and destroy outside the real-time path (mmap/munmap are system calls).
 #include <cstddef>
@@ -38,7 +39,7 @@ private:
     void release() noexcept;
     void* p_ = nullptr;
     std::size_t bytes_ = 0;   // requested size
-    std::size_t mapped_ = 0;  // mapped length (a multiple of kHugePage)
+    std::size_t mapped_ = 0;  // mapped length (a multiple of kHugePage when advised)
     bool advised_ = false;
 };
 

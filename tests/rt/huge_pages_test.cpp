@@ -25,6 +25,17 @@ TEST(HugePageBuffer, starts_zeroed_on_a_two_mebibyte_boundary_and_holds_every_by
     CHECK_EQUAL(0xA5, p[bytes - 1]);
 }
 
+TEST(HugePageBuffer, less_than_a_huge_page_is_mapped_as_asked_without_the_hint) {
+    HugePageBuffer b(10000);
+    CHECK(b.data() != nullptr);
+    CHECK_EQUAL(10000u, b.size());
+    CHECK_FALSE(b.huge_advised());
+    auto* p = static_cast<unsigned char*>(b.data());
+    CHECK_EQUAL(0, p[0] | p[9999]);
+    std::memset(p, 1, 10000);
+    CHECK_EQUAL(1, p[9999]);
+}
+
 TEST(HugePageBuffer, a_move_hands_the_mapping_over_and_leaves_the_source_empty) {
     HugePageBuffer a(4096);
     void* p = a.data();
