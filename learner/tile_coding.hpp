@@ -3,13 +3,6 @@
 // grids, after Sutton's tiles2). Each (s, a) activates exactly one tile in each of 16 grids;
 // a tile is named by (tiling, tile coordinates, action) and hashed into the weight table.
 //
-// Hashing: (tiling, tile coordinates) are hashed to a slot, and action a's weight is slot + a.
-// The weights of all actions of one tile are adjacent, so Q(s, ·) over every action (each
-// planning update and control step) reads 16 short runs, one or two cache lines each, instead
-// of 16 × |A| scattered weights. The chance that a tile shares a weight is unchanged: (X, a) meets
-// (Y, b) when slot_Y = slot_X + a - b, |A| values of slot_Y for each other tile, just as |A|
-// independently hashed keys of Y would (`learn hashstats` measures it; docs/RESULTS.md).
-//
 // Displacement (tiles2 style): a tile is kTilings "quanta" wide; tiling t is shifted by
 // t * (2d + 1) quanta (mod kTilings) in dimension d, so the grids are not all displaced along
 // the diagonal. Widths are Table I's, in the physical units of each state dimension.
@@ -63,7 +56,7 @@ private:
     void quantise(const StateVec& s, Ints& q) const noexcept;
     // Tile coordinates of tiling t (periodic ones modulo N).
     void coords(const Ints& q, int tiling, Ints& c) const noexcept;
-    // Hash of everything but the action, and the action's offset from it.
+    // Hash of everything but the action, and the final mix with the action.
     uint64_t hash_coords(int tiling, const Ints& c) const noexcept;
     static uint64_t key(uint64_t h, int action) noexcept;
     uint32_t finish(uint64_t h, int action) const noexcept {

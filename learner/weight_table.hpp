@@ -19,9 +19,9 @@
 namespace rtdyna::learner {
 
 // Default table size 2^24 weights (64 MiB). Measured with `learn hashstats` (docs/RESULTS.md):
-// the worst task, the two-link arm, writes ~460 000 distinct tiles in 10 000 s of SARSA(lambda);
+// the worst task, the two-link arm, writes ~470 000 distinct tiles in 10 000 s of SARSA(lambda);
 // at 2^24 about 2 % of them share a weight with another tile (10 % at 2^22, 35 % at 2^20);
-// the pendulum's ~14 000 tiles collide 0.06 % of the time.
+// the pendulum's ~14 000 tiles collide 0.07 % of the time.
 inline constexpr int kDefaultTableBits = 24;
 
 class WeightTable {

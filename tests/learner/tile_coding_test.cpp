@@ -76,27 +76,6 @@ TEST(TileCoding, gives_different_features_to_different_actions) {
     UNSIGNED_LONGS_EQUAL(0, shared(f[1], f[2]));
 }
 
-TEST(TileCoding, keeps_the_weights_of_one_tiles_actions_side_by_side) {
-    Problem p = cart_double_pole_like();
-    p.action_count = 9;
-    const std::size_t size = std::size_t{1} << 10;  // small, so that some runs wrap past the end
-    TileCoder tc(p, size);
-    rtdyna::rt::Rng rng(5);
-    std::size_t wrapped = 0;
-    for (int i = 0; i < 500; ++i) {
-        StateVec s{};
-        for (int d = 0; d < 6; ++d) s[std::size_t(d)] = rng.uniform(-3, 3);
-        Features f[9];
-        tc.features_all(s, f);
-        for (int t = 0; t < kTilings; ++t) {
-            const auto k = std::size_t(t);
-            for (int a = 1; a < 9; ++a) UNSIGNED_LONGS_EQUAL((f[0].idx[k] + a) % size, f[a].idx[k]);
-            wrapped += f[8].idx[k] < f[0].idx[k];
-        }
-    }
-    CHECK(wrapped > 0);  // the run of a tile near the table's end continues at its start
-}
-
 TEST(TileCoding, generalises_over_a_fraction_of_a_tile_and_not_beyond_one) {
     TileCoder tc(pendulum_like(), 1 << 20);
     Features a, b, c;
