@@ -117,7 +117,7 @@ uint64_t TileCoder::hash_coords(int tiling, const Ints& c) const noexcept {
 
 uint64_t TileCoder::key(uint64_t h, int action) noexcept {
     // Each action hashed on its own. Adjacent weights per tile (h + action) read fewer cache
-    // lines, but in a 10-run A/B on the cart-pole two runs of ten failed to rise and ended near
+    // lines, but in a 10-run A/B on the cart-pole two runs of ten did not rise and two ended near
     // -6000, against none with this hash (docs/RESULTS.md, "The cheaper update in learning").
     return mix64(h + 0x9E3779B97F4A7C15ull * static_cast<uint64_t>(action + 1));
 }
