@@ -8,23 +8,26 @@
 
 namespace rtdyna::rt {
 
+namespace {
+void* map_anonymous(std::size_t len) {
+    void* p = ::mmap(nullptr, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    return p;
+}
+}  // namespace
+
 HugePageBuffer::HugePageBuffer(std::size_t bytes) : bytes_(bytes) {
     if (bytes == 0) return;
     if (bytes < kHugePage) {  // less than one huge page: a huge page would only waste memory
+        p_ = map_anonymous(bytes);
         mapped_ = bytes;
-        p_ = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-        if (p_ == MAP_FAILED) {
-            p_ = nullptr;
-            throw std::bad_alloc();
-        }
         return;
     }
     mapped_ = (bytes + kHugePage - 1) / kHugePage * kHugePage;
     // Over-map by one huge page and trim, so that the kept range starts on a 2 MiB boundary:
     // the kernel can only back aligned 2 MiB ranges with a huge page.
     const std::size_t span = mapped_ + kHugePage;
-    void* raw = ::mmap(nullptr, span, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (raw == MAP_FAILED) throw std::bad_alloc();
+    void* raw = map_anonymous(span);
     const auto base = reinterpret_cast<std::uintptr_t>(raw);
     const std::uintptr_t start = (base + kHugePage - 1) & ~(std::uintptr_t{kHugePage} - 1);
     const std::size_t head = start - base;
