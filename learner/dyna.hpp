@@ -66,6 +66,10 @@ struct DynaConfig {
     // on (K per test step in lockstep), as rtdyna's free-running planners do on a rig; the paper
     // does not say which it did. Test trials still feed the model nothing.
     bool plan_in_test_trials = false;
+    // Steps after which a planning episode is cut (a time-out, bootstrapped). 0: the task's trial
+    // length. Section IV-B bounds a trajectory only by σ; a cap is still needed, since a model can
+    // stay reliable forever (a pendulum at rest).
+    int episode_steps = 0;
     uint64_t seed = 1;                        // planner i draws from Rng(seed, i)
     double rebuild_every_s = 1.0;             // of experience (Algorithm 1: ModelThread at 1 Hz)
     LwrConfig lwr;

@@ -21,7 +21,8 @@ Planner::Planner(const Problem& p, WeightTable& table, Model& model, const DynaC
       alpha_(p.alpha * cfg.alpha_scale),
       epsilon_(cfg.epsilon >= 0 ? cfg.epsilon : p.epsilon),
       gamma_(p.gamma),
-      trial_steps_(std::max(1, static_cast<int>(std::lround(p.trial_s / p.control_step_s)))),
+      episode_cap_(cfg.episode_steps > 0 ? cfg.episode_steps
+                                         : std::max(1, static_cast<int>(std::lround(p.trial_s / p.control_step_s)))),
       rng_(seed) {
     rng_snapshot_.store(rng_.state());
     if (!reader_) throw std::invalid_argument("dyna: no model reader left (too many planners)");
@@ -108,7 +109,7 @@ bool Planner::step() noexcept {
     s_ = pr.s_next;
     a_ = an;
     f_ = fn[an];
-    if (++ep_steps_ >= trial_steps_) {  // the trial length: a time-out (already bootstrapped)
+    if (++ep_steps_ >= episode_cap_) {  // a time-out (already bootstrapped)
         in_episode_ = false;
         PlannerCounters::bump(c_.timeouts);
     }

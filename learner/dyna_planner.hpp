@@ -65,7 +65,7 @@ private:
     int start_kind_;
     bool known_reward_;
     double alpha_, epsilon_, gamma_;
-    int trial_steps_;
+    int episode_cap_;
     rt::Rng rng_;
     rt::Seqlock<rt::Rng::State> rng_snapshot_;
     bool in_episode_ = false;

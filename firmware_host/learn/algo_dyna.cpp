@@ -66,6 +66,7 @@ struct Opts {
     double eps = 0.5;
     double plan_alpha_scale = 0.1;  // Section VI: planning alpha = agent alpha / 10
     bool plan_in_tests = false;
+    int episode_steps = 0;
     std::string cpus;
 } opts;
 
@@ -104,6 +105,7 @@ std::string check() {
     if (!(opts.eps >= 0)) return "--knn-eps must be >= 0";
     if (!(opts.plan_alpha_scale >= 0 && opts.plan_alpha_scale <= 1)) return "--plan-alpha-scale must be in [0, 1]";
     if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
+    if (opts.episode_steps < 0) return "--plan-episode-steps must be >= 0 (0: the task's trial length)";
     std::vector<long> c;
     std::string err;
     if (!opts.cpus.empty() && !parse_ints(opts.cpus, c, err)) return "--cpus: " + err;
@@ -125,6 +127,7 @@ DynaConfig config_for(const RunContext& ctx) {
     c.lwr.eps = static_cast<float>(opts.eps);
     c.alpha_scale = opts.plan_alpha_scale;
     c.plan_in_test_trials = opts.plan_in_tests;
+    c.episode_steps = opts.episode_steps;
     if (!opts.cpus.empty()) {
         std::vector<long> v;
         std::string err;
@@ -291,6 +294,10 @@ void add_options(CLI::App& run) {
                  "dyna: go on planning (K per step) during test trials, as rtdyna's planners do; "
                  "test trials still feed no data and their time is not counted")
         ->group(g);
+    run.add_option("--plan-episode-steps", opts.episode_steps,
+                   "dyna: cut a planning episode after N steps (0: the task's trial length)")
+        ->group(g)
+        ->capture_default_str();
     run.add_option("--knn-eps", opts.eps, "dyna: approximate kNN search epsilon (0 = exact)")
         ->group(g)
         ->capture_default_str();

@@ -148,6 +148,26 @@ public:
 };
 }  // namespace
 
+TEST(Dyna, a_planning_episode_is_cut_at_the_trial_length_or_at_the_configured_step_count) {
+    const Problem p = integrator_problem();  // 2 s trials of 50 ms: 40 steps
+    auto model = make_lwr_model(p, LwrConfig{});
+    // s' = s, reward 0, never terminal: every prediction is reliable, so only the cap ends one.
+    fill_around_origin(*model, 300, 7, StateVec{0.0, 0.0}, [](Transition&, Rng&) {});
+    for (int cap : {0, 7, 100}) {
+        WeightTable table(1 << 14);
+        DynaConfig cfg = small_config();
+        cfg.readout = Readout::mean;
+        cfg.episode_steps = cap;
+        Planner pl(p, table, *model, cfg, nullptr, nullptr, 8);
+        const int expected = cap == 0 ? 40 : cap;
+        for (int i = 1; i < expected; ++i) CHECK(pl.step() && pl.in_episode());
+        CHECK(pl.step());
+        CHECK(!pl.in_episode());
+        CHECK_EQUAL(1u, pl.counters().timeouts.load());
+        CHECK_EQUAL(static_cast<uint64_t>(expected), pl.counters().updates.load());
+    }
+}
+
 TEST(Dyna, a_prediction_beyond_a_state_range_is_counted_and_planned_from_as_predicted) {
     // Every stored transition adds 3 to s[1], whose range is [-1, 1].
     const Problem p = integrator_problem();
@@ -413,5 +433,8 @@ TEST(Dyna, bad_configurations_are_refused_with_a_named_reason) {
     cfg.timing = PlanTiming::inline_;
     STRCMP_CONTAINS("inline", validate(cfg, p, nullptr).c_str());
     cfg.timing = PlanTiming::free;
+    cfg.episode_steps = -1;
+    STRCMP_CONTAINS("episode steps", validate(cfg, p, nullptr).c_str());
+    cfg.episode_steps = 0;
     CHECK(validate(cfg, p, nullptr).empty());
 }
