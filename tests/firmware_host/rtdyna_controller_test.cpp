@@ -40,7 +40,11 @@ TEST(Controller, the_control_thread_allocates_and_faults_nothing_over_10000_cycl
     c.run.control_step_s = 0.002;  // act every 10th tick of 200 us
     c.run.tick_us = 200;
     c.run.duration_s = 2.2;        // 11 000 ticks
-    c.watchdog.stale_cycles = 50;  // 10 ms without a state (the board sends one per ms)
+    // 50 ms without a state (the board sends one per ms). Not 10 ms: this VM's host stalls a vCPU
+    // for up to ~10 ms (the control loop's own wake-up latency reaches 9.8 ms), and a 10 ms
+    // window tripped in 3 of 12 runs, SARSA alone as often as DYNA. A trip here is the watchdog
+    // doing its job, not the control path failing; the stall tests exercise the short windows.
+    c.watchdog.stale_cycles = 250;
     c.watchdog.recovery_timeout_s = 0;
     ControllerHooks h = quiet();
     // As rtdyna runs: memory locked (mlockall, then for the rest of this test process), so that
