@@ -1,9 +1,9 @@
 #include "learner/dyna_planner.hpp"
 
-#include <cmath>
 #include <stdexcept>
 
 #include "learner/dyna.hpp"
+#include "learner/experiment.hpp"
 #include "learner/transition_store.hpp"
 
 namespace rtdyna::learner {
@@ -21,8 +21,7 @@ Planner::Planner(const Problem& p, WeightTable& table, Model& model, const DynaC
       alpha_(p.alpha * cfg.alpha_scale),
       epsilon_(cfg.epsilon >= 0 ? cfg.epsilon : p.epsilon),
       gamma_(p.gamma),
-      episode_cap_(cfg.episode_steps > 0 ? cfg.episode_steps
-                                         : std::max(1, static_cast<int>(std::lround(p.trial_s / p.control_step_s)))),
+      episode_cap_(cfg.episode_steps > 0 ? cfg.episode_steps : steps_per_trial(p)),
       rng_(seed) {
     rng_snapshot_.store(rng_.state());
     if (!reader_) throw std::invalid_argument("dyna: no model reader left (too many planners)");

@@ -18,6 +18,7 @@
 #include "firmware_host/common/safety.hpp"
 #include "firmware_host/common/task_registry.hpp"
 #include "learner/dyna.hpp"
+#include "learner/experiment.hpp"
 #include "learner/llfqi.hpp"
 #include "learner/lwr_model.hpp"
 #include "learner/q_function.hpp"
@@ -96,7 +97,7 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     if (step_ns <= 0 || step_ns % tick_ns != 0)
         return fail(2, "--tick-us " + std::to_string(cfg.run.tick_us) + " does not divide the control step of " +
                            std::to_string(step_ns / 1000) + " us");
-    const int steps_per_trial = std::max(1, static_cast<int>(std::lround(problem.trial_s / problem.control_step_s)));
+    const int steps_per_trial = learner::steps_per_trial(problem);
     const double threshold =
         std::isnan(cfg.run.rise_threshold) ? default_rise_threshold(task->name) : cfg.run.rise_threshold;
     const int ncpu = std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
