@@ -37,11 +37,22 @@ struct HashStatsOptions {
     uint64_t seed = 1;
 };
 
+struct ModelErrorOptions {
+    std::string task;
+    std::string data = "sarsa";  // random | sarsa
+    long model_size = 4000;      // transitions
+    int horizon = 20;            // open-loop steps
+    int queries = 20000;         // one-step comparisons (a tenth as many open-loop rollouts)
+    double eps = 0.5;            // approximate kNN search, as learn run's default
+    uint64_t seed = 1;
+};
+
 // Exit status: 0 ok, 2 bad arguments (one line on stderr), 1 a run failed.
 int run_command(const RunOptions& o);
 int rollout_command(const RolloutOptions& o);
 int list_command();
 int hashstats_command(const HashStatsOptions& o);
+int model_error_command(const ModelErrorOptions& o);
 
 // Parses "a,b,c" into numbers; false (and a message naming the bad item) on any error.
 bool parse_doubles(const std::string& text, std::vector<double>& out, std::string& err);

@@ -51,6 +51,18 @@ int main(int argc, char** argv) {
     hash->add_option("--table-bits", hs.table_bits, "weight table size 2^bits")->capture_default_str();
     hash->add_option("--seed", hs.seed, "seed")->capture_default_str();
 
+    ModelErrorOptions me;
+    CLI::App* merr = app.add_subcommand(
+        "model-error", "how far the LWR model's predictions are from the true plant (state, reward, open-loop return)");
+    merr->add_option("--task", me.task, "task name")->required();
+    merr->add_option("--data", me.data, "model data: sarsa (a SARSA(lambda) run's first transitions) or random")
+        ->capture_default_str();
+    merr->add_option("--model-size", me.model_size, "transitions in the model")->capture_default_str();
+    merr->add_option("--horizon", me.horizon, "open-loop rollout steps")->capture_default_str();
+    merr->add_option("--queries", me.queries, "one-step comparisons")->capture_default_str();
+    merr->add_option("--knn-eps", me.eps, "approximate kNN epsilon (0 = exact)")->capture_default_str();
+    merr->add_option("--seed", me.seed, "seed")->capture_default_str();
+
     CLI::App* list = app.add_subcommand("list", "list tasks and algorithms");
 
     try {
@@ -69,5 +81,6 @@ int main(int argc, char** argv) {
     if (rollout->parsed()) return rollout_command(rl);
     if (list->parsed()) return list_command();
     if (hash->parsed()) return hashstats_command(hs);
+    if (merr->parsed()) return model_error_command(me);
     return 2;
 }
