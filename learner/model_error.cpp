@@ -83,7 +83,7 @@ void one_step(const Problem& p, const Environment& env, ModelReader& rd, const M
     out.reward_bias = r_sum / n;
     std::sort(rewards.begin(), rewards.end(), [](const RewardPair& x, const RewardPair& y) { return x.truth < y.truth; });
     for (std::size_t i = 0; i < rewards.size(); ++i) {
-        const std::size_t q = std::min<std::size_t>(3, 4 * i / rewards.size());
+        const std::size_t q = 4 * i / rewards.size();  // < 4, since i < size
         out.quartile_bias[q] += rewards[i].error;
         out.quartile_true_mean[q] += rewards[i].truth;
         ++out.quartile_count[q];

@@ -1,6 +1,7 @@
 // `learn model-error`: how well the LWR model predicts a task's true plant (learner/model_error.hpp),
 // on a model filled either with random-action episodes (as bench-planning's) or with what
 // SARSA(λ) experiences in its first learning seconds (the data a DYNA run starts planning on).
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -75,7 +76,7 @@ int model_error_command(const ModelErrorOptions& o) {
     auto reader = model->make_reader();
     learner::ModelErrorConfig mc;
     mc.queries = o.queries;
-    mc.rollouts = o.queries / 10 > 0 ? o.queries / 10 : 1;
+    mc.rollouts = std::max(1, o.queries / 10);
     mc.horizon = o.horizon;
     mc.seed = o.seed + 1;
     const learner::ModelError e = learner::measure_model_error(p, *t->env, *reader, mc);

@@ -54,23 +54,24 @@ std::unique_ptr<Model> model_of(const Problem& p, const Environment& env, int n)
     return m;
 }
 
-ModelErrorConfig small_config() {
+// The measurement on a Circle model of n transitions, with a small configuration.
+ModelError measure_circle(bool peaked, int n) {
+    const Problem p = testing::synthetic_problem(1, true);
+    const Circle env(peaked);
+    auto m = model_of(p, env, n);
+    auto rd = m->make_reader();
     ModelErrorConfig c;
     c.queries = 4000;
     c.rollouts = 400;
     c.horizon = 10;
-    return c;
+    return measure_model_error(p, env, *rd, c);
 }
 }  // namespace
 
 TEST_GROUP(ModelError){};
 
 TEST(ModelError, a_linear_plant_with_a_linear_reward_is_predicted_without_error) {
-    const Problem p = testing::synthetic_problem(1, true);
-    const Circle env(false);
-    auto m = model_of(p, env, 1000);
-    auto rd = m->make_reader();
-    const ModelError e = measure_model_error(p, env, *rd, small_config());
+    const ModelError e = measure_circle(false, 1000);
     LONGS_EQUAL(4000, e.queries);
     LONGS_EQUAL(0, e.failed);
     CHECK(e.rmse[0] < 1e-6);
@@ -81,11 +82,7 @@ TEST(ModelError, a_linear_plant_with_a_linear_reward_is_predicted_without_error)
 }
 
 TEST(ModelError, a_peaked_reward_comes_out_too_low_at_its_peak_and_too_high_at_its_cusp) {
-    const Problem p = testing::synthetic_problem(1, true);
-    const Circle env(true);
-    auto m = model_of(p, env, 600);
-    auto rd = m->make_reader();
-    const ModelError e = measure_model_error(p, env, *rd, small_config());
+    const ModelError e = measure_circle(true, 600);
     CHECK(e.rmse[0] < 1e-6);  // the dynamics are still exact
     // Quartiles in order of the true reward, each a quarter of the queries.
     CHECK(e.quartile_true_mean[0] < e.quartile_true_mean[1]);
@@ -99,11 +96,7 @@ TEST(ModelError, a_peaked_reward_comes_out_too_low_at_its_peak_and_too_high_at_i
 }
 
 TEST(ModelError, a_model_too_small_to_predict_counts_its_failures_and_reports_no_figures) {
-    const Problem p = testing::synthetic_problem(1, true);
-    const Circle env(false);
-    auto m = model_of(p, env, 5);  // k = 4 (1 + 1) = 8 neighbours needed
-    auto rd = m->make_reader();
-    const ModelError e = measure_model_error(p, env, *rd, small_config());
+    const ModelError e = measure_circle(false, 5);  // k = 4 (1 + 1) = 8 neighbours needed
     LONGS_EQUAL(0, e.queries);
     CHECK(e.failed > 0);
     LONGS_EQUAL(0, e.rollouts);
