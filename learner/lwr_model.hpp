@@ -36,6 +36,11 @@ struct LwrConfig {
     float eps = 0.5f;
     double ridge = 1e-6;       // Tikhonov regularisation, relative to diag(AᵀA)
     std::size_t leaf_size = 12;
+    // Eq. 12's distance the shorter way round on angle axes (the choice). false: plain
+    // Euclidean distance on the wrapped coordinates, as the authors' grl (the ANN library) has it,
+    // so that a neighbourhood never straddles ±π and the fit never unwraps across it. Inputs and
+    // predicted angles are wrapped either way.
+    bool periodic_distance = true;
     static constexpr int kMaxReaders = 64;
 };
 
@@ -61,6 +66,7 @@ public:
 
     LwrModel(const Problem& p, const LwrConfig& cfg)
         : cfg_(cfg), space_(ModelSpace::from(p)), store_(space_, cfg.capacity) {
+        if (!cfg.periodic_distance) space_.period.fill(0.0f);  // the search and the fit only
         for (auto& h : hazard_) h.store(nullptr);
         for (auto& u : slot_used_) u = false;
         // Squared scaled distance between the inputs of two actions (the action part of Eq. 12).

@@ -64,6 +64,7 @@ struct Opts {
     double calibrate_s = 1.5;
     long capacity = 100000;
     double eps = 0.5;
+    std::string knn_distance = "periodic";
     double plan_alpha_scale = 0.1;  // Section VI: planning alpha = agent alpha / 10
     bool plan_in_tests = false;
     int episode_steps = 0;
@@ -103,6 +104,8 @@ std::string check() {
         return "--threads must be in [1, 32] (got " + std::to_string(opts.threads) + ")";
     if (opts.capacity < 100) return "--model-capacity must be >= 100";
     if (!(opts.eps >= 0)) return "--knn-eps must be >= 0";
+    if (opts.knn_distance != "periodic" && opts.knn_distance != "plain")
+        return "--knn-distance must be 'periodic' or 'plain' (got '" + opts.knn_distance + "')";
     if (!(opts.plan_alpha_scale >= 0 && opts.plan_alpha_scale <= 1)) return "--plan-alpha-scale must be in [0, 1]";
     if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
     if (opts.episode_steps < 0) return "--plan-episode-steps must be >= 0 (0: the task's trial length)";
@@ -125,6 +128,7 @@ DynaConfig config_for(const RunContext& ctx) {
     c.seed = ctx.seed ^ 0xD1B54A32D192ED03ull;
     c.lwr.capacity = static_cast<std::size_t>(opts.capacity);
     c.lwr.eps = static_cast<float>(opts.eps);
+    c.lwr.periodic_distance = opts.knn_distance == "periodic";
     c.alpha_scale = opts.plan_alpha_scale;
     c.plan_in_test_trials = opts.plan_in_tests;
     c.episode_steps = opts.episode_steps;
@@ -299,6 +303,11 @@ void add_options(CLI::App& run) {
         ->group(g)
         ->capture_default_str();
     run.add_option("--knn-eps", opts.eps, "dyna: approximate kNN search epsilon (0 = exact)")
+        ->group(g)
+        ->capture_default_str();
+    run.add_option("--knn-distance", opts.knn_distance,
+                   "dyna: LWR neighbour distance on angles: periodic (the shorter way round) or plain "
+                   "(Euclidean on wrapped angles, as the authors' grl)")
         ->group(g)
         ->capture_default_str();
     run.add_option("--cpus", opts.cpus, "dyna: pin planner i to cpus[i % n], e.g. 1 or 0,1")->group(g);

@@ -44,6 +44,7 @@ struct ModelErrorOptions {
     int horizon = 20;            // open-loop steps
     int queries = 20000;         // one-step comparisons (a tenth as many open-loop rollouts)
     double eps = 0.5;            // approximate kNN search, as learn run's default
+    std::string knn_distance = "periodic";  // periodic | plain (LwrConfig::periodic_distance)
     uint64_t seed = 1;
 };
 

@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
     merr->add_option("--horizon", me.horizon, "open-loop rollout steps")->capture_default_str();
     merr->add_option("--queries", me.queries, "one-step comparisons")->capture_default_str();
     merr->add_option("--knn-eps", me.eps, "approximate kNN epsilon (0 = exact)")->capture_default_str();
+    merr->add_option("--knn-distance", me.knn_distance, "neighbour distance on angles: periodic or plain")
+        ->capture_default_str();
     merr->add_option("--seed", me.seed, "seed")->capture_default_str();
 
     CLI::App* list = app.add_subcommand("list", "list tasks and algorithms");

@@ -53,10 +53,13 @@ int model_error_command(const ModelErrorOptions& o) {
     if (o.horizon < 1 || o.horizon > 10000) return bad("--horizon must be in [1, 10000]");
     if (o.queries < 1 || o.queries > 10000000) return bad("--queries must be in [1, 10^7]");
     if (!(o.eps >= 0)) return bad("--knn-eps must be >= 0");
+    if (o.knn_distance != "periodic" && o.knn_distance != "plain")
+        return bad("--knn-distance must be periodic or plain (got '" + o.knn_distance + "')");
     const learner::Problem& p = t->problem;
     learner::LwrConfig lc;
     lc.capacity = static_cast<std::size_t>(o.model_size);
     lc.eps = static_cast<float>(o.eps);
+    lc.periodic_distance = o.knn_distance == "periodic";
     std::string why;
     auto model = learner::make_lwr_model(p, lc, &why);
     if (!model) return bad(why);
@@ -81,9 +84,9 @@ int model_error_command(const ModelErrorOptions& o) {
     mc.seed = o.seed + 1;
     const learner::ModelError e = learner::measure_model_error(p, *t->env, *reader, mc);
 
-    std::printf("%s: LWR model of %zu transitions (%s data, k = %d, eps %g); %ld one-step queries on planning "
+    std::printf("%s: LWR model of %zu transitions (%s data, k = %d, eps %g, %s distance); %ld one-step queries on planning "
                 "trajectories, %ld failed\n",
-                o.task.c_str(), model->published_size(), o.data.c_str(), model->neighbours(), o.eps, e.queries,
+                o.task.c_str(), model->published_size(), o.data.c_str(), model->neighbours(), o.eps, o.knn_distance.c_str(), e.queries,
                 e.failed);
     std::printf("  %-34s", "state dimension");
     for (int j = 0; j < p.state_dim; ++j) std::printf(" %9d", j);

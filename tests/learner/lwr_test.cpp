@@ -184,6 +184,44 @@ TEST(Lwr, fits_across_plus_minus_pi_on_a_periodic_dimension) {
     }
 }
 
+namespace {
+// r = |θ| has a kink at ±π; θ' = θ + 0.1 (wrapped) is smooth across it. Returns the mean
+// prediction's reward error at θ, and checks the next state.
+double kink_reward_error(bool periodic_distance, double th) {
+    LwrConfig cfg;
+    cfg.eps = 0.0f;
+    cfg.periodic_distance = periodic_distance;
+    auto m = make_lwr_model(testing::synthetic_problem(1, true), cfg);
+    Rng rng(11);
+    for (int i = 0; i < 600; ++i) {
+        Transition t;
+        t.s[0] = rng.uniform(-M_PI, M_PI);
+        t.a = static_cast<int>(rng.below(3));
+        t.s_next[0] = wrap_angle(t.s[0] + 0.1);
+        t.r = std::fabs(t.s[0]);
+        m->add(t);
+    }
+    m->publish();
+    auto rd = m->make_reader();
+    rd->refresh();
+    StateVec s{};
+    s[0] = th;
+    Prediction p;
+    CHECK(rd->predict(s, 1, Readout::mean, rng, p) == PredictStatus::ok);
+    DOUBLES_EQUAL(wrap_angle(th + 0.1), p.s_next[0], 1e-4);
+    return p.r - std::fabs(th);
+}
+}  // namespace
+
+TEST(Lwr, plain_distance_keeps_a_neighbourhood_on_its_own_side_of_plus_minus_pi) {
+    // Periodic neighbourhoods straddle the kink, and a line through a peak lies below it; plain
+    // ones (as the authors' grl) stay on one side, where |θ| is linear and the fit is exact.
+    for (double th : {3.12, -3.12}) {
+        CHECK(kink_reward_error(true, th) < -0.005);
+        DOUBLES_EQUAL(0.0, kink_reward_error(false, th), 1e-4);
+    }
+}
+
 TEST(Lwr, queries_without_enough_data_fail_with_a_named_result) {
     auto m = make_lwr_model(testing::synthetic_problem(2), LwrConfig{});
     auto rd = m->make_reader();
