@@ -157,61 +157,58 @@ TEST(Lwr, termination_is_a_linear_probability_read_out_by_a_bernoulli_draw) {
     DOUBLES_EQUAL(p_sum / n, static_cast<double>(term) / n, 0.04);
 }
 
-TEST(Lwr, fits_across_plus_minus_pi_on_a_periodic_dimension) {
-    // θ' = θ + 0.1 (wrapped): a query at 3.1 has neighbours on both sides of π.
-    LwrConfig cfg;
-    cfg.eps = 0.0f;
+namespace {
+// n transitions of θ' = θ + 0.1 (wrapped), θ uniform on the circle, r = reward(θ), published.
+std::unique_ptr<Model> turning_angle_model(const LwrConfig& cfg, int n, double (*reward)(double), Rng& rng) {
     auto m = make_lwr_model(testing::synthetic_problem(1, true), cfg);
-    Rng rng(9);
-    for (int i = 0; i < 3000; ++i) {
+    for (int i = 0; i < n; ++i) {
         Transition t;
         t.s[0] = rng.uniform(-M_PI, M_PI);
         t.a = static_cast<int>(rng.below(3));
         t.s_next[0] = wrap_angle(t.s[0] + 0.1);
-        t.r = std::cos(t.s[0]);
+        t.r = reward(t.s[0]);
         m->add(t);
     }
     m->publish();
-    auto rd = m->make_reader();
-    rd->refresh();
-    for (double th : {3.13, -3.13, 3.0, -3.0}) {
-        StateVec s{};
-        s[0] = th;
-        Prediction p;
-        CHECK(rd->predict(s, 1, Readout::mean, rng, p) == PredictStatus::ok);
-        DOUBLES_EQUAL(wrap_angle(th + 0.1), p.s_next[0], 1e-4);
-        DOUBLES_EQUAL(std::cos(th), p.r, 2e-3);
-    }
+    return m;
 }
 
-namespace {
-// r = |θ| has a kink at ±π; θ' = θ + 0.1 (wrapped) is smooth across it. Returns the mean
-// prediction's reward error at θ, and checks the next state.
+// The mean prediction at θ (action 1), after checking the next state θ + 0.1.
+Prediction predict_turn(ModelReader& rd, double th, Rng& rng) {
+    StateVec s{};
+    s[0] = th;
+    Prediction p;
+    CHECK(rd.predict(s, 1, Readout::mean, rng, p) == PredictStatus::ok);
+    DOUBLES_EQUAL(wrap_angle(th + 0.1), p.s_next[0], 1e-4);
+    return p;
+}
+
+double abs_angle(double th) { return std::fabs(th); }
+double cos_angle(double th) { return std::cos(th); }
+
+// r = |θ| has a kink at ±π, where θ' = θ + 0.1 is smooth. The reward's prediction error at θ.
 double kink_reward_error(bool periodic_distance, double th) {
     LwrConfig cfg;
     cfg.eps = 0.0f;
     cfg.periodic_distance = periodic_distance;
-    auto m = make_lwr_model(testing::synthetic_problem(1, true), cfg);
     Rng rng(11);
-    for (int i = 0; i < 600; ++i) {
-        Transition t;
-        t.s[0] = rng.uniform(-M_PI, M_PI);
-        t.a = static_cast<int>(rng.below(3));
-        t.s_next[0] = wrap_angle(t.s[0] + 0.1);
-        t.r = std::fabs(t.s[0]);
-        m->add(t);
-    }
-    m->publish();
+    auto m = turning_angle_model(cfg, 600, abs_angle, rng);
     auto rd = m->make_reader();
     rd->refresh();
-    StateVec s{};
-    s[0] = th;
-    Prediction p;
-    CHECK(rd->predict(s, 1, Readout::mean, rng, p) == PredictStatus::ok);
-    DOUBLES_EQUAL(wrap_angle(th + 0.1), p.s_next[0], 1e-4);
-    return p.r - std::fabs(th);
+    return predict_turn(*rd, th, rng).r - std::fabs(th);
 }
 }  // namespace
+
+TEST(Lwr, fits_across_plus_minus_pi_on_a_periodic_dimension) {
+    // A query at 3.1 has neighbours on both sides of π.
+    LwrConfig cfg;
+    cfg.eps = 0.0f;
+    Rng rng(9);
+    auto m = turning_angle_model(cfg, 3000, cos_angle, rng);
+    auto rd = m->make_reader();
+    rd->refresh();
+    for (double th : {3.13, -3.13, 3.0, -3.0}) DOUBLES_EQUAL(std::cos(th), predict_turn(*rd, th, rng).r, 2e-3);
+}
 
 TEST(Lwr, plain_distance_keeps_a_neighbourhood_on_its_own_side_of_plus_minus_pi) {
     // Periodic neighbourhoods straddle the kink, and a line through a peak lies below it; plain
