@@ -8,7 +8,8 @@
 // curved reward is biased by its curvature over the neighbourhood. Under a peaked reward the
 // best states come out too low and the worst too high, a flattened reward landscape for the
 // planner. The bias per quartile of the true reward shows it; the known-reward variant (Table
-// II) removes it.
+// II) removes it. The worst states' part comes from neighbourhoods that straddle a cusp at ±π,
+// which plain distance (LwrConfig::periodic_distance = false) does not build.
 //
 // Setup-time code for a diagnostic program: allocates, never on a real-time thread.
 #include <array>
