@@ -41,6 +41,10 @@ std::string validate(const DynaConfig& cfg, const Problem& p, const Environment*
     if ((cfg.known_reward || cfg.perfect_model) && !env)
         return "dyna: known reward and perfect model need the task's environment";
     if (cfg.perfect_model && cfg.sogp_model) return "dyna: choose one model: perfect or SOGP";
+    if (cfg.mean_reward && (cfg.known_reward || cfg.perfect_model))
+        return "dyna: the learned reward's mean needs a learned reward (not known reward or perfect model)";
+    if (!std::isfinite(cfg.reward_scale) || !std::isfinite(cfg.reward_offset))
+        return "dyna: reward scale and offset must be finite";
     if (cfg.episode_steps < 0) return "dyna: planning episode steps must be >= 0 (0: the trial length)";
     if (!(cfg.rebuild_every_s > 0)) return "dyna: rebuild period must be > 0";
     if (cfg.lwr.capacity == 0) return "dyna: model capacity must be > 0";

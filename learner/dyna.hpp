@@ -58,6 +58,13 @@ struct DynaConfig {
     Readout readout = Readout::stochastic;    // Table II: stochastic / deterministic LWR
     PlanStart start = PlanStart::experienced_start;
     bool known_reward = false;                // the task's reward and termination, not learned ones
+    // A diagnostic between the two: the learned reward's predicted mean, not a draw from it, while
+    // the next state (and termination) are still drawn. It separates what the learned reward costs
+    // by its bias from what it costs by its noise (docs/RESULTS.md, the two-link).
+    bool mean_reward = false;
+    // A diagnostic: every planned reward r (learned or known) becomes scale·r + offset. With the
+    // known reward it gives an exact reward flattened as the learned one is (docs/RESULTS.md).
+    double reward_scale = 1.0, reward_offset = 0.0;
     bool perfect_model = false;               // the true plant as the model (needs an Environment)
     bool sogp_model = false;                  // the sparse online GP (Section III-E) instead of LWR
     double alpha_scale = 0.1;                 // planning α = α / 10 (Section VI)

@@ -18,6 +18,9 @@ Planner::Planner(const Problem& p, WeightTable& table, Model& model, const DynaC
       readout_(cfg.readout),
       start_kind_(static_cast<int>(cfg.start)),
       known_reward_(cfg.known_reward),
+      mean_reward_(cfg.mean_reward),
+      reward_scale_(cfg.reward_scale),
+      reward_offset_(cfg.reward_offset),
       alpha_(p.alpha * cfg.alpha_scale),
       epsilon_(cfg.epsilon >= 0 ? cfg.epsilon : p.epsilon),
       gamma_(p.gamma),
@@ -85,10 +88,12 @@ bool Planner::step() noexcept {
             PlannerCounters::bump(c_.out_of_range);
             break;
         }
+    if (mean_reward_) pr.r = pr.r_mean;
     if (known_reward_) {  // Table II "known reward function": true reward and termination
         pr.r = env_->reward(s_, a_, pr.s_next);
         pr.terminal = env_->terminal(pr.s_next);
     }
+    pr.r = reward_scale_ * pr.r + reward_offset_;
     const double q_sa = q_.value(f_);
     if (pr.terminal) {
         // A predicted terminal state is absorbing: no bootstrap, the episode ends.

@@ -64,6 +64,8 @@ private:
     Readout readout_;
     int start_kind_;
     bool known_reward_;
+    bool mean_reward_;
+    double reward_scale_, reward_offset_;
     double alpha_, epsilon_, gamma_;
     int episode_cap_;
     rt::Rng rng_;

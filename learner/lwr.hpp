@@ -243,7 +243,8 @@ struct Lwr {
         }
         for (int j = S; j < kMaxStateDim; ++j) { out.s_next[j] = 0; out.s_sd[j] = 0; }
         out.r_sd = std::sqrt(f.var(S));
-        out.r = f.mean(S) + (mode == Readout::stochastic ? out.r_sd * rng.normal() : 0.0);
+        out.r_mean = f.mean(S);
+        out.r = out.r_mean + (mode == Readout::stochastic ? out.r_sd * rng.normal() : 0.0);
         const double pt = f.mean(S + 1) < 0 ? 0.0 : (f.mean(S + 1) > 1 ? 1.0 : f.mean(S + 1));
         out.terminal_p = pt;
         out.terminal = mode == Readout::stochastic ? (rng.uniform() < pt) : (pt >= 0.5);

@@ -35,6 +35,7 @@ const char* to_string(PredictStatus s) noexcept;
 struct Prediction {
     StateVec s_next{};  // angles wrapped to [-π, π)
     double r = 0.0;
+    double r_mean = 0.0;  // the reward's predicted mean: r before the stochastic readout's draw
     bool terminal = false;
     StateVec s_sd{};          // predicted standard deviation of each state dimension (Eq. 19)
     double r_sd = 0.0;

@@ -32,6 +32,7 @@ void one_step(const Problem& p, const Environment& env, ModelReader& rd, const M
     std::vector<RewardPair> rewards;
     rewards.reserve(static_cast<std::size_t>(cfg.queries));
     StateVec se{}, sd2{}, in2{};
+    double r_sd2 = 0;
     StateVec s{};
     bool in_trajectory = false;
     int len = 0;
@@ -58,6 +59,7 @@ void one_step(const Problem& p, const Environment& env, ModelReader& rd, const M
             if (std::fabs(e) <= 2.0 * sd) in2[j] += 1.0;
         }
         rewards.push_back({truth.r, mean.r - truth.r});
+        r_sd2 += mean.r_sd * mean.r_sd;
         ++out.queries;
         // Go on as a planner would: the stochastic readout, to a predicted end or the trial length.
         if (truth.terminal || rd.predict(s, a, Readout::stochastic, rng, drawn) != PredictStatus::ok ||
@@ -81,6 +83,7 @@ void one_step(const Problem& p, const Environment& env, ModelReader& rd, const M
     }
     out.reward_rmse = std::sqrt(r_se / n);
     out.reward_bias = r_sum / n;
+    out.reward_sd_rms = std::sqrt(r_sd2 / n);
     std::sort(rewards.begin(), rewards.end(), [](const RewardPair& x, const RewardPair& y) { return x.truth < y.truth; });
     for (std::size_t i = 0; i < rewards.size(); ++i) {
         const std::size_t q = 4 * i / rewards.size();  // < 4, since i < size

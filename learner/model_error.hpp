@@ -35,6 +35,7 @@ struct ModelError {
     StateVec sd_rms{};   // of the predicted standard deviation (Eq. 19)
     StateVec within_2sd{};  // fraction of errors within 2 predicted σ; 0.95 if σ were calibrated
     double reward_rmse = 0, reward_bias = 0;  // predicted minus true
+    double reward_sd_rms = 0;  // of the reward's predicted σ: the stochastic readout's draw
     // By quartile of the true reward (0: the lowest rewards, 3: the highest).
     std::array<double, 4> quartile_bias{}, quartile_true_mean{};
     std::array<long, 4> quartile_count{};

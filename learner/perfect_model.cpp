@@ -19,6 +19,7 @@ public:
         const Environment::Step st = m_.env_.step(s, a);
         out.s_next = st.s_next;
         out.r = st.r;
+        out.r_mean = st.r;
         out.terminal = st.terminal;
         out.s_sd = StateVec{};
         out.r_sd = 0;

@@ -53,7 +53,8 @@ public:
             out.s_sd[j] = sd;
             if (!std::isfinite(v)) return PredictStatus::non_finite;
         }
-        out.r = mean[sp.state_dim] + (draw ? sd * rng.normal() : 0.0);
+        out.r_mean = mean[sp.state_dim];
+        out.r = out.r_mean + (draw ? sd * rng.normal() : 0.0);
         out.r_sd = sd;
         const double pt = mean[sp.state_dim + 1];
         out.terminal_p = pt;

@@ -54,6 +54,8 @@ struct Opts {
     std::string readout = "stochastic";
     std::string start = "experienced";
     bool known_reward = false;
+    bool mean_reward = false;
+    double reward_scale = 1.0, reward_offset = 0.0;
     bool perfect_model = false;
     std::string model = "lwr";
     bool single_threaded = false;
@@ -92,6 +94,10 @@ std::string check() {
     sync_shared();
     if (opts.model != "lwr" && opts.model != "sogp") return "--model must be 'lwr' or 'sogp' (got '" + opts.model + "')";
     if (opts.model == "sogp" && opts.perfect_model) return "--model sogp and --perfect-model exclude each other";
+    if (!std::isfinite(opts.reward_scale) || !std::isfinite(opts.reward_offset))
+        return "--plan-reward-scale and --plan-reward-offset must be finite";
+    if (opts.mean_reward && (opts.known_reward || opts.perfect_model))
+        return "--mean-reward needs a learned reward: not with --known-reward or --perfect-model";
     if (opts.readout != "stochastic" && opts.readout != "mean")
         return "--readout must be 'stochastic' or 'mean' (got '" + opts.readout + "')";
     if (opts.start != "experienced" && opts.start != "current" && opts.start != "random")
@@ -123,6 +129,9 @@ DynaConfig config_for(const RunContext& ctx) {
               : opts.start == "random" ? PlanStart::random_experienced
                                        : PlanStart::experienced_start;
     c.known_reward = opts.known_reward;
+    c.mean_reward = opts.mean_reward;
+    c.reward_scale = opts.reward_scale;
+    c.reward_offset = opts.reward_offset;
     c.perfect_model = opts.perfect_model;
     c.sogp_model = opts.model == "sogp";
     c.seed = ctx.seed ^ 0xD1B54A32D192ED03ull;
@@ -264,6 +273,16 @@ void add_options(CLI::App& run) {
         ->group(g)
         ->capture_default_str();
     run.add_flag("--known-reward", opts.known_reward, "dyna: plan with the task's true reward and termination")->group(g);
+    run.add_flag("--mean-reward", opts.mean_reward,
+                 "dyna: plan on the learned reward's mean, not a draw (the next state is still drawn); a diagnostic")
+        ->group(g);
+    run.add_option("--plan-reward-scale", opts.reward_scale,
+                   "dyna: every planned reward r (learned or known) becomes S r + X (a diagnostic)")
+        ->group(g)
+        ->capture_default_str();
+    run.add_option("--plan-reward-offset", opts.reward_offset, "dyna: X in S r + X (see --plan-reward-scale)")
+        ->group(g)
+        ->capture_default_str();
     run.add_flag("--perfect-model", opts.perfect_model, "dyna: plan on the true plant (Figure 6 reference)")->group(g);
     run.add_option("--model", opts.model, "dyna: learned model, lwr|sogp (Section III-E: 500 basis vectors, w = 0.1)")
         ->group(g)

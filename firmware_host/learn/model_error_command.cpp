@@ -94,7 +94,8 @@ int model_error_command(const ModelErrorOptions& o) {
     print_dims("one-step RMSE / range", p, e.rmse, " %9.5f");
     print_dims("predicted sd (RMS) / range", p, e.sd_rms, " %9.5f");
     print_dims("within 2 sd (0.95: calibrated)", p, e.within_2sd, " %9.3f");
-    std::printf("  reward: RMSE %.4g, bias %+.4g (predicted - true)\n", e.reward_rmse, e.reward_bias);
+    std::printf("  reward: RMSE %.4g, bias %+.4g (predicted - true), predicted sd (RMS) %.4g\n", e.reward_rmse,
+                e.reward_bias, e.reward_sd_rms);
     for (int q = 0; q < 4; ++q)
         std::printf("  reward quartile %d (%s): true mean %10.4g, bias %+.4g\n", q + 1,
                     q == 0 ? "lowest " : (q == 3 ? "highest" : "       "), e.quartile_true_mean[q],

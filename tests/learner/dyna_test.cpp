@@ -122,6 +122,50 @@ TEST(Dyna, a_predicted_terminal_state_is_absorbing_and_ends_the_planning_episode
     DOUBLES_EQUAL(-1.0, lowest, 1e-5);
 }
 
+// One absorbing update with α = 1 writes its reward into Q(s, a), so the planner's reward shows.
+TEST(Dyna, the_mean_reward_option_plans_on_the_learned_mean_and_scale_and_offset_apply_to_it) {
+    const Problem p = integrator_problem();
+    auto model = make_lwr_model(p, LwrConfig{});
+    // Every transition terminates; its reward is -1 with noise of sd 1, so the fit's σ is about 1.
+    fill_around_origin(*model, 400, 5, StateVec{0.1, 0.0}, [](Transition& t, Rng& rng) {
+        t.r = -1.0 + rng.normal();
+        t.terminal = true;
+    });
+    auto planned_reward = [&](bool mean_reward, double scale = 1.0, double offset = 0.0) {
+        WeightTable table(1 << 14);
+        DynaConfig cfg = small_config();
+        cfg.mean_reward = mean_reward;
+        cfg.reward_scale = scale;
+        cfg.reward_offset = offset;
+        cfg.alpha_scale = 1.0 / p.alpha;
+        Planner pl(p, table, *model, cfg, nullptr, nullptr, 6);
+        CHECK(pl.step());
+        CHECK_EQUAL(1u, pl.counters().terminals.load());
+        double v[kMaxActions];
+        QFunction(p, table).values(StateVec{0.1, 0.0}, v);
+        return *std::min_element(v, v + p.action_count);  // the one updated action (the rest are 0)
+    };
+    // The learned mean at the start state, for each action: the planner's one update is one of these.
+    auto reader = model->make_reader();
+    reader->refresh();
+    Rng rng(1);
+    double means[kMaxActions];
+    for (int a = 0; a < p.action_count; ++a) {
+        Prediction pr;
+        CHECK(reader->predict(StateVec{0.1, 0.0}, a, Readout::mean, rng, pr) == PredictStatus::ok);
+        means[a] = pr.r;
+        DOUBLES_EQUAL(-1.0, pr.r, 0.4);
+    }
+    auto distance_to_a_mean = [&](double r) {
+        double d = 1e9;
+        for (int a = 0; a < p.action_count; ++a) d = std::min(d, std::fabs(r - means[a]));
+        return d;
+    };
+    CHECK(distance_to_a_mean(planned_reward(true)) < 1e-5);
+    CHECK(distance_to_a_mean(planned_reward(false)) > 0.01);  // a draw of sd about 1
+    CHECK(distance_to_a_mean((planned_reward(true, 0.5, 0.25) - 0.25) / 0.5) < 1e-5);
+}
+
 TEST(Dyna, an_unreliable_prediction_ends_the_planning_episode_without_an_update) {
     const Problem p = integrator_problem();
     WeightTable table(1 << 14);
@@ -437,4 +481,12 @@ TEST(Dyna, bad_configurations_are_refused_with_a_named_reason) {
     STRCMP_CONTAINS("episode steps", validate(cfg, p, nullptr).c_str());
     cfg.episode_steps = 0;
     CHECK(validate(cfg, p, nullptr).empty());
+    Integrator env;
+    cfg.mean_reward = true;
+    cfg.known_reward = true;
+    STRCMP_CONTAINS("needs a learned reward", validate(cfg, p, &env).c_str());
+    cfg.known_reward = false;
+    CHECK(validate(cfg, p, &env).empty());
+    cfg.reward_offset = NAN;
+    STRCMP_CONTAINS("reward scale and offset", validate(cfg, p, &env).c_str());
 }

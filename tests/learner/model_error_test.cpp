@@ -76,6 +76,7 @@ TEST(ModelError, a_linear_plant_with_a_linear_reward_is_predicted_without_error)
     LONGS_EQUAL(0, e.failed);
     CHECK(e.rmse[0] < 1e-6);
     CHECK(e.reward_rmse < 1e-6);
+    CHECK(e.reward_sd_rms < 1e-4);  // nothing left for the stochastic readout to draw
     CHECK(e.rollouts == 400);
     CHECK(e.return_rmse < 1e-5);
     CHECK(e.final_rmse[0] < 1e-6);
@@ -92,6 +93,7 @@ TEST(ModelError, a_peaked_reward_comes_out_too_low_at_its_peak_and_too_high_at_i
     CHECK(e.quartile_bias[3] < 0);
     CHECK(e.quartile_bias[0] > 0);
     CHECK(e.reward_rmse > 0);
+    CHECK(e.reward_sd_rms > 1e-3);  // the misfit is read as noise (Eq. 19)
     CHECK(e.return_rmse > 0);
 }
 
