@@ -45,6 +45,9 @@ std::string validate(const DynaConfig& cfg, const Problem& p, const Environment*
         return "dyna: the learned reward's mean needs a learned reward (not known reward or perfect model)";
     if (!std::isfinite(cfg.reward_scale) || !std::isfinite(cfg.reward_offset))
         return "dyna: reward scale and offset must be finite";
+    if (!std::isfinite(cfg.reward_sd_bonus)) return "dyna: the reward's sd bonus must be finite";
+    if (cfg.reward_sd_bonus != 0 && !cfg.mean_reward)
+        return "dyna: the reward's sd bonus replaces the draw: it needs the mean reward";
     if (cfg.episode_steps < 0) return "dyna: planning episode steps must be >= 0 (0: the trial length)";
     if (!(cfg.rebuild_every_s > 0)) return "dyna: rebuild period must be > 0";
     if (cfg.lwr.capacity == 0) return "dyna: model capacity must be > 0";

@@ -62,6 +62,9 @@ struct DynaConfig {
     // the next state (and termination) are still drawn. It separates what the learned reward costs
     // by its bias from what it costs by its noise (docs/RESULTS.md, the two-link).
     bool mean_reward = false;
+    // With mean_reward: plan on the mean plus this many predicted σ (Eq. 19) of the reward, an
+    // optimism that is largest where the fit is worst. A diagnostic, off the paper (RESULTS.md).
+    double reward_sd_bonus = 0.0;
     // A diagnostic: every planned reward r (learned or known) becomes scale·r + offset. With the
     // known reward it gives an exact reward flattened as the learned one is (docs/RESULTS.md).
     double reward_scale = 1.0, reward_offset = 0.0;

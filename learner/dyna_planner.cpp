@@ -19,6 +19,7 @@ Planner::Planner(const Problem& p, WeightTable& table, Model& model, const DynaC
       start_kind_(static_cast<int>(cfg.start)),
       known_reward_(cfg.known_reward),
       mean_reward_(cfg.mean_reward),
+      reward_sd_bonus_(cfg.reward_sd_bonus),
       reward_scale_(cfg.reward_scale),
       reward_offset_(cfg.reward_offset),
       alpha_(p.alpha * cfg.alpha_scale),
@@ -88,7 +89,7 @@ bool Planner::step() noexcept {
             PlannerCounters::bump(c_.out_of_range);
             break;
         }
-    if (mean_reward_) pr.r = pr.r_mean;
+    if (mean_reward_) pr.r = pr.r_mean + reward_sd_bonus_ * pr.r_sd;
     if (known_reward_) {  // Table II "known reward function": true reward and termination
         pr.r = env_->reward(s_, a_, pr.s_next);
         pr.terminal = env_->terminal(pr.s_next);

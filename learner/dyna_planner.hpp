@@ -65,6 +65,7 @@ private:
     int start_kind_;
     bool known_reward_;
     bool mean_reward_;
+    double reward_sd_bonus_;
     double reward_scale_, reward_offset_;
     double alpha_, epsilon_, gamma_;
     int episode_cap_;

@@ -55,6 +55,7 @@ struct Opts {
     std::string start = "experienced";
     bool known_reward = false;
     bool mean_reward = false;
+    double reward_sd_bonus = 0.0;
     double reward_scale = 1.0, reward_offset = 0.0;
     bool perfect_model = false;
     std::string model = "lwr";
@@ -96,8 +97,10 @@ std::string check() {
     if (opts.model == "sogp" && opts.perfect_model) return "--model sogp and --perfect-model exclude each other";
     if (!std::isfinite(opts.reward_scale) || !std::isfinite(opts.reward_offset))
         return "--plan-reward-scale and --plan-reward-offset must be finite";
-    if (opts.mean_reward && (opts.known_reward || opts.perfect_model))
-        return "--mean-reward needs a learned reward: not with --known-reward or --perfect-model";
+    if (!std::isfinite(opts.reward_sd_bonus)) return "--plan-reward-sd-bonus must be finite";
+    if ((opts.mean_reward || opts.reward_sd_bonus != 0) && (opts.known_reward || opts.perfect_model))
+        return "--mean-reward and --plan-reward-sd-bonus need a learned reward: not with --known-reward or "
+               "--perfect-model";
     if (opts.readout != "stochastic" && opts.readout != "mean")
         return "--readout must be 'stochastic' or 'mean' (got '" + opts.readout + "')";
     if (opts.start != "experienced" && opts.start != "current" && opts.start != "random")
@@ -129,7 +132,8 @@ DynaConfig config_for(const RunContext& ctx) {
               : opts.start == "random" ? PlanStart::random_experienced
                                        : PlanStart::experienced_start;
     c.known_reward = opts.known_reward;
-    c.mean_reward = opts.mean_reward;
+    c.mean_reward = opts.mean_reward || opts.reward_sd_bonus != 0;
+    c.reward_sd_bonus = opts.reward_sd_bonus;
     c.reward_scale = opts.reward_scale;
     c.reward_offset = opts.reward_offset;
     c.perfect_model = opts.perfect_model;
@@ -276,6 +280,10 @@ void add_options(CLI::App& run) {
     run.add_flag("--mean-reward", opts.mean_reward,
                  "dyna: plan on the learned reward's mean, not a draw (the next state is still drawn); a diagnostic")
         ->group(g);
+    run.add_option("--plan-reward-sd-bonus", opts.reward_sd_bonus,
+                   "dyna: plan on the learned reward's mean plus K predicted sd (implies --mean-reward; a diagnostic)")
+        ->group(g)
+        ->capture_default_str();
     run.add_option("--plan-reward-scale", opts.reward_scale,
                    "dyna: every planned reward r (learned or known) becomes S r + X (a diagnostic)")
         ->group(g)

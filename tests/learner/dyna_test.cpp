@@ -123,7 +123,7 @@ TEST(Dyna, a_predicted_terminal_state_is_absorbing_and_ends_the_planning_episode
 }
 
 // One absorbing update with α = 1 writes its reward into Q(s, a), so the planner's reward shows.
-TEST(Dyna, the_mean_reward_option_plans_on_the_learned_mean_and_scale_and_offset_apply_to_it) {
+TEST(Dyna, the_mean_reward_option_plans_on_the_learned_mean_plus_its_sd_bonus_and_scale_and_offset_apply) {
     const Problem p = integrator_problem();
     auto model = make_lwr_model(p, LwrConfig{});
     // Every transition terminates; its reward is -1 with noise of sd 1, so the fit's σ is about 1.
@@ -131,10 +131,11 @@ TEST(Dyna, the_mean_reward_option_plans_on_the_learned_mean_and_scale_and_offset
         t.r = -1.0 + rng.normal();
         t.terminal = true;
     });
-    auto planned_reward = [&](bool mean_reward, double scale = 1.0, double offset = 0.0) {
+    auto planned_reward = [&](bool mean_reward, double scale = 1.0, double offset = 0.0, double sd_bonus = 0.0) {
         WeightTable table(1 << 14);
         DynaConfig cfg = small_config();
         cfg.mean_reward = mean_reward;
+        cfg.reward_sd_bonus = sd_bonus;
         cfg.reward_scale = scale;
         cfg.reward_offset = offset;
         cfg.alpha_scale = 1.0 / p.alpha;
@@ -143,27 +144,34 @@ TEST(Dyna, the_mean_reward_option_plans_on_the_learned_mean_and_scale_and_offset
         CHECK_EQUAL(1u, pl.counters().terminals.load());
         double v[kMaxActions];
         QFunction(p, table).values(StateVec{0.1, 0.0}, v);
-        return *std::min_element(v, v + p.action_count);  // the one updated action (the rest are 0)
+        // The one updated action: the rest are still 0.
+        return *std::max_element(v, v + p.action_count,
+                                 [](double x, double y) { return std::fabs(x) < std::fabs(y); });
     };
     // The learned mean at the start state, for each action: the planner's one update is one of these.
     auto reader = model->make_reader();
     reader->refresh();
     Rng rng(1);
-    double means[kMaxActions];
+    double means[kMaxActions], sds[kMaxActions];
     for (int a = 0; a < p.action_count; ++a) {
         Prediction pr;
         CHECK(reader->predict(StateVec{0.1, 0.0}, a, Readout::mean, rng, pr) == PredictStatus::ok);
         means[a] = pr.r;
+        sds[a] = pr.r_sd;
         DOUBLES_EQUAL(-1.0, pr.r, 0.4);
+        CHECK(pr.r_sd > 0.1);  // a fit to noise of sd 1 over 12 neighbours: something to draw
     }
-    auto distance_to_a_mean = [&](double r) {
+    auto distance_to_a_mean = [&](double r, double bonus = 0.0) {
         double d = 1e9;
-        for (int a = 0; a < p.action_count; ++a) d = std::min(d, std::fabs(r - means[a]));
+        for (int a = 0; a < p.action_count; ++a) d = std::min(d, std::fabs(r - (means[a] + bonus * sds[a])));
         return d;
     };
     CHECK(distance_to_a_mean(planned_reward(true)) < 1e-5);
     CHECK(distance_to_a_mean(planned_reward(false)) > 0.01);  // a draw of sd about 1
     CHECK(distance_to_a_mean((planned_reward(true, 0.5, 0.25) - 0.25) / 0.5) < 1e-5);
+    const double optimistic = planned_reward(true, 1.0, 0.0, 2.0);
+    CHECK(distance_to_a_mean(optimistic, 2.0) < 1e-5);
+    CHECK(distance_to_a_mean(optimistic) > 0.1);  // two sds above the mean
 }
 
 TEST(Dyna, an_unreliable_prediction_ends_the_planning_episode_without_an_update) {
@@ -489,4 +497,12 @@ TEST(Dyna, bad_configurations_are_refused_with_a_named_reason) {
     CHECK(validate(cfg, p, &env).empty());
     cfg.reward_offset = NAN;
     STRCMP_CONTAINS("reward scale and offset", validate(cfg, p, &env).c_str());
+    cfg.reward_offset = 0;
+    cfg.mean_reward = false;
+    cfg.reward_sd_bonus = 1.0;
+    STRCMP_CONTAINS("needs the mean reward", validate(cfg, p, &env).c_str());
+    cfg.mean_reward = true;
+    CHECK(validate(cfg, p, &env).empty());
+    cfg.reward_sd_bonus = INFINITY;
+    STRCMP_CONTAINS("sd bonus must be finite", validate(cfg, p, &env).c_str());
 }
