@@ -66,7 +66,8 @@ struct DynaConfig {
     // optimism that is largest where the fit is worst. A diagnostic, off the paper (RESULTS.md).
     double reward_sd_bonus = 0.0;
     // A diagnostic: every planned reward r (learned or known) becomes scale·r + offset. With the
-    // known reward it gives an exact reward flattened as the learned one is (docs/RESULTS.md).
+    // known reward it gives an exact reward as flat, or as low, as the learned one; with the
+    // learned one a positive offset undoes its low bias at the two-link's goal (docs/RESULTS.md).
     double reward_scale = 1.0, reward_offset = 0.0;
     bool perfect_model = false;               // the true plant as the model (needs an Environment)
     bool sogp_model = false;                  // the sparse online GP (Section III-E) instead of LWR
