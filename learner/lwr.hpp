@@ -89,8 +89,11 @@ struct Lwr {
     // w_i x̃_i, Eq. 15), the residuals and the hat-matrix term then run four neighbours at a time
     // (GCC/Clang vector extensions: AVX2 here, two NEON registers on arm64). Only the P×P Cholesky
     // factorisation and solve stay scalar. Only the result (Fit) is an Eigen row.
+    //
+    // quadratic_reward (LwrConfig::reward_fit, not the paper's): the reward's mean and σ̂² come from
+    // fit_reward_quadratic below instead of Eq. 17-19's linear fit.
     static PredictStatus fit(const float* q, const TransitionStore& store, const uint32_t* idx, const float* d2,
-                             const float* period, double ridge, Fit& out) noexcept {
+                             const float* period, double ridge, Fit& out, bool quadratic_reward = false) noexcept {
         static_assert(K % 4 == 0, "one neighbour per lane of a 4-wide vector");
         // Eq. 14: nearest-neighbour bandwidth h = max d_i (the last, as d2 is sorted).
         const double h2 = d2[K - 1];
@@ -227,7 +230,104 @@ struct Lwr {
         if (!(dof > 1e-9)) return PredictStatus::no_residual_dof;
         #pragma GCC unroll 8
         for (int o = 0; o < O; ++o) out.var(o) = lanes(ssr[o]) / dof;  // Eq. 19
+        if (quadratic_reward && h2 > 0) {
+            const PredictStatus st = fit_reward_quadratic(Z, W, Y[S], 1.0 / std::sqrt(h2), ridge, n_lwr, out.mean(S), out.var(S));
+            if (st != PredictStatus::ok) return st;
+        }
         if (!out.mean.allFinite() || !out.var.allFinite()) return PredictStatus::non_finite;
+        return PredictStatus::ok;
+    }
+
+    // The reward refitted on the same neighbours and weights with the squares of the state inputs
+    // as extra regressors: [u, u_s², 1] with u = z / h (h of Eq. 14, so that every column is of
+    // order one and the ridge means the same for all of them). Why: a reward that peaks at a goal
+    // (the two-link's -θ₁² - θ₂² - ...) is concave there, and a line fitted over a neighbourhood
+    // lies below the peak by about the curvature times the neighbourhood's spread; the quadratic
+    // terms absorb that, so the intercept is the reward at the query without that bias. The same
+    // ridge rule as fit(); σ̂² by Eqs. 18-21 with this fit's residuals and hat-matrix term.
+    // Any thread; allocation-free.
+    static PredictStatus fit_reward_quadratic(const V4 (&Z)[D][G], const V4 (&W)[G], const V4 (&Yr)[G], double inv_h,
+                                              double ridge, double n_lwr, double& mean, double& var) noexcept {
+        constexpr int Q = D + S + 1;
+        V4 X[Q][G];
+        #pragma GCC unroll 8
+        for (int g = 0; g < G; ++g) {
+            #pragma GCC unroll 8
+            for (int j = 0; j < D; ++j) X[j][g] = Z[j][g] * inv_h;
+            #pragma GCC unroll 8
+            for (int j = 0; j < S; ++j) X[D + j][g] = X[j][g] * X[j][g];
+            X[Q - 1][g] = V4{1.0, 1.0, 1.0, 1.0};
+        }
+        double M[Q][Q];
+        double b[Q];
+        #pragma GCC unroll 16
+        for (int r = 0; r < Q; ++r) {
+            V4 wx[G];
+            #pragma GCC unroll 8
+            for (int g = 0; g < G; ++g) wx[g] = W[g] * X[r][g];
+            #pragma GCC unroll 16
+            for (int c = 0; c <= r; ++c) M[r][c] = dot(wx, X[c]);
+            b[r] = dot(wx, Yr);
+        }
+        const double sw = M[Q - 1][Q - 1];
+        #pragma GCC unroll 16
+        for (int j = 0; j < Q - 1; ++j) M[j][j] += ridge * M[j][j] + 1e-9 * sw;
+        M[Q - 1][Q - 1] += 1e-12;
+        double inv_l[Q];
+        #pragma GCC unroll 16
+        for (int j = 0; j < Q; ++j) {  // Cholesky in place (lower triangle)
+            double d = M[j][j];
+            #pragma GCC unroll 16
+            for (int c = 0; c < j; ++c) d -= M[j][c] * M[j][c];
+            if (!(d > 0)) return PredictStatus::singular_system;
+            const double l = std::sqrt(d);
+            M[j][j] = l;
+            inv_l[j] = 1.0 / l;
+            #pragma GCC unroll 16
+            for (int r = j + 1; r < Q; ++r) {
+                double v = M[r][j];
+                #pragma GCC unroll 16
+                for (int c = 0; c < j; ++c) v -= M[r][c] * M[j][c];
+                M[r][j] = v * inv_l[j];
+            }
+        }
+        double u[Q], beta[Q];
+        #pragma GCC unroll 16
+        for (int r = 0; r < Q; ++r) {
+            double v = b[r];
+            #pragma GCC unroll 16
+            for (int c = 0; c < r; ++c) v -= M[r][c] * u[c];
+            u[r] = v * inv_l[r];
+        }
+        #pragma GCC unroll 16
+        for (int r = Q - 1; r >= 0; --r) {
+            double v = u[r];
+            #pragma GCC unroll 16
+            for (int c = r + 1; c < Q; ++c) v -= M[c][r] * beta[c];
+            beta[r] = v * inv_l[r];
+        }
+        V4 ssr = {}, p4 = {};
+        #pragma GCC unroll 16
+        for (int g = 0; g < G; ++g) {
+            V4 e = -Yr[g];
+            V4 v[Q];
+            V4 sq = {};
+            #pragma GCC unroll 16
+            for (int r = 0; r < Q; ++r) {
+                e += X[r][g] * beta[r];
+                V4 t = X[r][g];
+                #pragma GCC unroll 16
+                for (int c = 0; c < r; ++c) t -= M[r][c] * v[c];
+                v[r] = t * inv_l[r];
+                sq += v[r] * v[r];
+            }
+            ssr += W[g] * e * e;
+            p4 += W[g] * W[g] * sq;
+        }
+        const double dof = n_lwr - lanes(p4);
+        if (!(dof > 1e-9)) return PredictStatus::no_residual_dof;
+        mean = beta[Q - 1];
+        var = lanes(ssr) / dof;
         return PredictStatus::ok;
     }
 

@@ -41,6 +41,11 @@ struct LwrConfig {
     // so that a neighbourhood never straddles ±π and the fit never unwraps across it. Inputs and
     // predicted angles are wrapped either way.
     bool periodic_distance = true;
+    // The reward's fit: linear as Eq. 17 (the paper's), or quadratic in the state inputs
+    // (Lwr::fit_reward_quadratic), which removes a local line's bias at a curved reward's peak.
+    // The dynamics and termination are fitted linearly either way.
+    enum class RewardFit : uint8_t { linear, quadratic };
+    RewardFit reward_fit = RewardFit::linear;
     static constexpr int kMaxReaders = 64;
 };
 
@@ -176,7 +181,8 @@ private:
             const int n = search(q, a, idx, d2);
             if (n < K) return PredictStatus::too_few_neighbours;
             typename Core::Fit fit;
-            const PredictStatus st = Core::fit(q, m_.store_, idx, d2, m_.space_.period.data(), m_.cfg_.ridge, fit);
+            const PredictStatus st = Core::fit(q, m_.store_, idx, d2, m_.space_.period.data(), m_.cfg_.ridge, fit,
+                                                 m_.cfg_.reward_fit == LwrConfig::RewardFit::quadratic);
             if (st != PredictStatus::ok) return st;
             Core::readout(m_.space_, s, fit, mode, rng, out);
             return PredictStatus::ok;

@@ -68,6 +68,7 @@ struct Opts {
     long capacity = 100000;
     double eps = 0.5;
     std::string knn_distance = "periodic";
+    std::string reward_fit = "linear";
     double plan_alpha_scale = 0.1;  // Section VI: planning alpha = agent alpha / 10
     bool plan_in_tests = false;
     int episode_steps = 0;
@@ -115,6 +116,11 @@ std::string check() {
     if (!(opts.eps >= 0)) return "--knn-eps must be >= 0";
     if (opts.knn_distance != "periodic" && opts.knn_distance != "plain")
         return "--knn-distance must be 'periodic' or 'plain' (got '" + opts.knn_distance + "')";
+    if (opts.reward_fit != "linear" && opts.reward_fit != "quadratic")
+        return "--reward-fit must be 'linear' or 'quadratic' (got '" + opts.reward_fit + "')";
+    if (opts.reward_fit == "quadratic" && (opts.known_reward || opts.perfect_model || opts.model == "sogp"))
+        return "--reward-fit quadratic refits the LWR model's learned reward: not with --known-reward, "
+               "--perfect-model or --model sogp";
     if (!(opts.plan_alpha_scale >= 0 && opts.plan_alpha_scale <= 1)) return "--plan-alpha-scale must be in [0, 1]";
     if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
     if (opts.episode_steps < 0) return "--plan-episode-steps must be >= 0 (0: the task's trial length)";
@@ -142,6 +148,7 @@ DynaConfig config_for(const RunContext& ctx) {
     c.lwr.capacity = static_cast<std::size_t>(opts.capacity);
     c.lwr.eps = static_cast<float>(opts.eps);
     c.lwr.periodic_distance = opts.knn_distance == "periodic";
+    c.lwr.reward_fit = opts.reward_fit == "quadratic" ? LwrConfig::RewardFit::quadratic : LwrConfig::RewardFit::linear;
     c.alpha_scale = opts.plan_alpha_scale;
     c.plan_in_test_trials = opts.plan_in_tests;
     c.episode_steps = opts.episode_steps;
@@ -337,6 +344,11 @@ void add_options(CLI::App& run) {
                    "(Euclidean on wrapped angles, as the authors' grl)")
         ->group(g)
         ->capture_default_str();
+    run.add_option("--reward-fit", opts.reward_fit,
+                   "dyna: LWR fit of the reward: linear (Eq. 17) or quadratic (squares of the state inputs as "
+                   "extra regressors; not the paper's)")
+        ->group(g)
+        ->capture_default_str();
     run.add_option("--cpus", opts.cpus, "dyna: pin planner i to cpus[i % n], e.g. 1 or 0,1")->group(g);
 
     // `learn bench-planning`, attached to the program through `run`'s parent.
@@ -352,6 +364,10 @@ void add_options(CLI::App& run) {
     b->add_option("--knn-eps", bench_opts.eps, "approximate kNN epsilon")->capture_default_str();
     b->add_option("--seed", bench_opts.seed, "seed")->capture_default_str();
     b->add_option("--leaf-size", bench_opts.leaf_size, "kd-tree leaf size")->capture_default_str();
+    b->add_option("--knn-distance", bench_opts.knn_distance, "neighbour distance on angles: periodic or plain")
+        ->capture_default_str();
+    b->add_option("--reward-fit", bench_opts.reward_fit, "LWR fit of the reward: linear or quadratic")
+        ->capture_default_str();
     b->add_option("--json", bench_opts.json, "write the figures as JSON");
     b->callback([] {
         const int rc = bench_planning_command(bench_opts);

@@ -173,11 +173,23 @@ int bench_planning_command(const BenchPlanningOptions& o) {
         std::fprintf(stderr, "learn bench-planning: --seconds must be > 0 and --eps >= 0\n");
         return 2;
     }
+    if (o.knn_distance != "periodic" && o.knn_distance != "plain") {
+        std::fprintf(stderr, "learn bench-planning: --knn-distance must be periodic or plain (got '%s')\n",
+                     o.knn_distance.c_str());
+        return 2;
+    }
+    if (o.reward_fit != "linear" && o.reward_fit != "quadratic") {
+        std::fprintf(stderr, "learn bench-planning: --reward-fit must be linear or quadratic (got '%s')\n",
+                     o.reward_fit.c_str());
+        return 2;
+    }
     const Problem& p = task->problem;
     DynaConfig cfg;
     cfg.lwr.capacity = static_cast<std::size_t>(o.model_size);
     cfg.lwr.eps = static_cast<float>(o.eps);
     cfg.lwr.leaf_size = static_cast<std::size_t>(std::max(1L, o.leaf_size));
+    cfg.lwr.periodic_distance = o.knn_distance == "periodic";
+    if (o.reward_fit == "quadratic") cfg.lwr.reward_fit = LwrConfig::RewardFit::quadratic;
     std::string why;
     auto model = make_lwr_model(p, cfg.lwr, &why);
     if (!model) {

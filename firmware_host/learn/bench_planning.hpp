@@ -16,6 +16,8 @@ struct BenchPlanningOptions {
     long steps = 0;            // > 0: only run this many planning steps on one thread (callgrind)
     double eps = 0.5;          // approximate kNN search
     long leaf_size = 12;       // kd-tree leaf size
+    std::string knn_distance = "periodic";  // periodic | plain (LwrConfig::periodic_distance)
+    std::string reward_fit = "linear";      // linear | quadratic (LwrConfig::reward_fit)
     uint64_t seed = 1;
     std::string json;
 };

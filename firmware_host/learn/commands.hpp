@@ -45,6 +45,7 @@ struct ModelErrorOptions {
     int queries = 20000;         // one-step comparisons (a tenth as many open-loop rollouts)
     double eps = 0.5;            // approximate kNN search, as learn run's default
     std::string knn_distance = "periodic";  // periodic | plain (LwrConfig::periodic_distance)
+    std::string reward_fit = "linear";      // linear | quadratic (LwrConfig::reward_fit)
     uint64_t seed = 1;
 };
 

@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
     merr->add_option("--knn-eps", me.eps, "approximate kNN epsilon (0 = exact)")->capture_default_str();
     merr->add_option("--knn-distance", me.knn_distance, "neighbour distance on angles: periodic or plain")
         ->capture_default_str();
+    merr->add_option("--reward-fit", me.reward_fit, "LWR fit of the reward: linear (Eq. 17) or quadratic")
+        ->capture_default_str();
     merr->add_option("--seed", me.seed, "seed")->capture_default_str();
 
     CLI::App* list = app.add_subcommand("list", "list tasks and algorithms");

@@ -55,11 +55,14 @@ int model_error_command(const ModelErrorOptions& o) {
     if (!(o.eps >= 0)) return bad("--knn-eps must be >= 0");
     if (o.knn_distance != "periodic" && o.knn_distance != "plain")
         return bad("--knn-distance must be periodic or plain (got '" + o.knn_distance + "')");
+    if (o.reward_fit != "linear" && o.reward_fit != "quadratic")
+        return bad("--reward-fit must be linear or quadratic (got '" + o.reward_fit + "')");
     const learner::Problem& p = t->problem;
     learner::LwrConfig lc;
     lc.capacity = static_cast<std::size_t>(o.model_size);
     lc.eps = static_cast<float>(o.eps);
     lc.periodic_distance = o.knn_distance == "periodic";
+    lc.reward_fit = o.reward_fit == "quadratic" ? learner::LwrConfig::RewardFit::quadratic : learner::LwrConfig::RewardFit::linear;
     std::string why;
     auto model = learner::make_lwr_model(p, lc, &why);
     if (!model) return bad(why);
@@ -84,9 +87,9 @@ int model_error_command(const ModelErrorOptions& o) {
     mc.seed = o.seed + 1;
     const learner::ModelError e = learner::measure_model_error(p, *t->env, *reader, mc);
 
-    std::printf("%s: LWR model of %zu transitions (%s data, k = %d, eps %g, %s distance); %ld one-step queries on planning "
+    std::printf("%s: LWR model of %zu transitions (%s data, k = %d, eps %g, %s distance, %s reward fit); %ld one-step queries on planning "
                 "trajectories, %ld failed\n",
-                o.task.c_str(), model->published_size(), o.data.c_str(), model->neighbours(), o.eps, o.knn_distance.c_str(), e.queries,
+                o.task.c_str(), model->published_size(), o.data.c_str(), model->neighbours(), o.eps, o.knn_distance.c_str(), o.reward_fit.c_str(), e.queries,
                 e.failed);
     std::printf("  %-34s", "state dimension");
     for (int j = 0; j < p.state_dim; ++j) std::printf(" %9d", j);

@@ -28,10 +28,12 @@ Transition linear_step(const StateVec& s, int a, double noise, Rng& rng) {
     return t;
 }
 
-std::unique_ptr<Model> filled_model(int n, double noise, float eps, uint64_t seed) {
+std::unique_ptr<Model> filled_model(int n, double noise, float eps, uint64_t seed,
+                                    LwrConfig::RewardFit fit = LwrConfig::RewardFit::linear) {
     LwrConfig cfg;
     cfg.capacity = 20000;
     cfg.eps = eps;
+    cfg.reward_fit = fit;
     auto m = make_lwr_model(testing::synthetic_problem(2), cfg);
     Rng rng(seed);
     for (int i = 0; i < n; ++i) {
@@ -219,6 +221,78 @@ TEST(Lwr, plain_distance_keeps_a_neighbourhood_on_its_own_side_of_plus_minus_pi)
     }
 }
 
+namespace {
+// s' = s + 0.1 [s1, -s0] + 0.02 u, r = 1 - 4 s0² - s1² + 0.5 s0 (+ noise): a reward peaked at
+// (1/16, 0), as the two-link's is at its goal; 3000 transitions over [-1, 1]².
+std::unique_ptr<Model> peaked_reward_model(LwrConfig::RewardFit fit, double noise, uint64_t seed) {
+    LwrConfig cfg;
+    cfg.eps = 0.0f;
+    cfg.reward_fit = fit;
+    auto m = make_lwr_model(testing::synthetic_problem(2), cfg);
+    Rng rng(seed);
+    for (int i = 0; i < 3000; ++i) {
+        Transition t;
+        t.s[0] = rng.uniform(-1, 1);
+        t.s[1] = rng.uniform(-1, 1);
+        t.a = static_cast<int>(rng.below(3));
+        t.s_next[0] = t.s[0] + 0.1 * t.s[1] + 0.02 * (t.a - 1);
+        t.s_next[1] = t.s[1] - 0.1 * t.s[0];
+        t.r = 1 - 4 * t.s[0] * t.s[0] - t.s[1] * t.s[1] + 0.5 * t.s[0] + noise * rng.normal();
+        m->add(t);
+    }
+    m->publish();
+    return m;
+}
+double peaked_reward(const StateVec& s) { return 1 - 4 * s[0] * s[0] - s[1] * s[1] + 0.5 * s[0]; }
+}  // namespace
+
+TEST(Lwr, the_quadratic_reward_fit_reproduces_a_peaked_reward_where_the_linear_fit_lies_below_it) {
+    auto lin = peaked_reward_model(LwrConfig::RewardFit::linear, 0.0, 21);
+    auto quad = peaked_reward_model(LwrConfig::RewardFit::quadratic, 0.0, 21);
+    auto rl = lin->make_reader(), rq = quad->make_reader();
+    rl->refresh();
+    rq->refresh();
+    Rng rng(22);
+    double worst_quad = 0, mean_lin = 0;
+    const int n = 200;
+    for (int i = 0; i < n; ++i) {
+        StateVec s{};
+        s[0] = rng.uniform(-0.8, 0.8);
+        s[1] = rng.uniform(-0.8, 0.8);
+        const int a = static_cast<int>(rng.below(3));
+        Prediction pl, pq;
+        CHECK(rl->predict(s, a, Readout::mean, rng, pl) == PredictStatus::ok);
+        CHECK(rq->predict(s, a, Readout::mean, rng, pq) == PredictStatus::ok);
+        worst_quad = std::max(worst_quad, std::fabs(pq.r - peaked_reward(s)));
+        mean_lin += (pl.r - peaked_reward(s)) / n;
+        // Only the reward is refitted: the dynamics are the linear fit's, bit for bit.
+        CHECK_EQUAL(pl.s_next[0], pq.s_next[0]);
+        CHECK_EQUAL(pl.s_sd[1], pq.s_sd[1]);
+        CHECK_EQUAL(pl.terminal_p, pq.terminal_p);
+    }
+    CHECK_TRUE(worst_quad < 1e-4);  // exact up to the ridge (the reward has no cross term)
+    CHECK_TRUE(mean_lin < -2e-3);   // a line through a concave neighbourhood lies below it
+}
+
+TEST(Lwr, the_quadratic_reward_fit_estimates_the_noise_variance_of_a_peaked_reward) {
+    const double sigma = 0.05;
+    auto quad = peaked_reward_model(LwrConfig::RewardFit::quadratic, sigma, 23);
+    auto rq = quad->make_reader();
+    rq->refresh();
+    Rng rng(24);
+    double sum_var = 0;
+    const int n = 2000;
+    for (int i = 0; i < n; ++i) {
+        StateVec s{};
+        s[0] = rng.uniform(-0.8, 0.8);
+        s[1] = rng.uniform(-0.8, 0.8);
+        Prediction p;
+        CHECK(rq->predict(s, static_cast<int>(rng.below(3)), Readout::mean, rng, p) == PredictStatus::ok);
+        sum_var += p.r_sd * p.r_sd;
+    }
+    DOUBLES_EQUAL(sigma * sigma, sum_var / n, 0.25 * sigma * sigma);
+}
+
 TEST(Lwr, queries_without_enough_data_fail_with_a_named_result) {
     auto m = make_lwr_model(testing::synthetic_problem(2), LwrConfig{});
     auto rd = m->make_reader();
@@ -292,22 +366,26 @@ TEST(Lwr, coinciding_neighbours_seen_from_aside_still_give_their_own_outputs) {
 
 TEST(Lwr, a_prediction_allocates_nothing) {
     if (!rtdyna::rt::alloc_counting_active()) return;  // sanitizer build: no counting interposer
-    auto m = filled_model(5000, 0.02, 0.5f, 13);
-    auto rd = m->make_reader();
-    Rng rng(14);
-    Prediction p;
-    StateVec s{};
-    rd->refresh();
-    rd->predict(s, 0, Readout::stochastic, rng, p);  // warm up
-    rtdyna::rt::AllocGuard guard;
-    for (int i = 0; i < 2000; ++i) {
+    for (auto fit : {LwrConfig::RewardFit::linear, LwrConfig::RewardFit::quadratic}) {
+        auto m = filled_model(5000, 0.02, 0.5f, 13, fit);
+        auto rd = m->make_reader();
+        Rng rng(14);
+        Prediction p;
+        StateVec s{};
         rd->refresh();
-        s[0] = rng.uniform(-1, 1);
-        s[1] = rng.uniform(-1, 1);
-        rd->predict(s, static_cast<int>(rng.below(3)), Readout::stochastic, rng, p);
+        rd->predict(s, 0, Readout::stochastic, rng, p);  // warm up
+        rtdyna::rt::AllocGuard guard;
+        int ok = 0;
+        for (int i = 0; i < 2000; ++i) {
+            rd->refresh();
+            s[0] = rng.uniform(-1, 1);
+            s[1] = rng.uniform(-1, 1);
+            ok += rd->predict(s, static_cast<int>(rng.below(3)), Readout::stochastic, rng, p) == PredictStatus::ok;
+        }
+        CHECK_EQUAL(0u, guard.allocs().allocations());
+        CHECK_EQUAL(0u, guard.allocs().frees);
+        CHECK_EQUAL(2000, ok);
     }
-    CHECK_EQUAL(0u, guard.allocs().allocations());
-    CHECK_EQUAL(0u, guard.allocs().frees);
 }
 
 TEST(Lwr, a_prediction_on_a_periodic_four_dimensional_state_allocates_nothing) {
