@@ -275,7 +275,7 @@ struct Lwr {
         M[Q - 1][Q - 1] += 1e-12;
         double inv_l[Q];
         #pragma GCC unroll 16
-        for (int j = 0; j < Q; ++j) {  // Cholesky in place (lower triangle)
+        for (int j = 0; j < Q; ++j) {  // Cholesky in place, as in fit() (kept apart: sharing it changed fit()'s rounding)
             double d = M[j][j];
             #pragma GCC unroll 16
             for (int c = 0; c < j; ++c) d -= M[j][c] * M[j][c];
