@@ -26,6 +26,7 @@
 #include "firmware_host/learn/algo_registry.hpp"
 #include "firmware_host/learn/bench_planning.hpp"
 #include "firmware_host/learn/commands.hpp"
+#include "firmware_host/learn/lwr_options.hpp"
 #include "firmware_host/learn/realtime_equivalent.hpp"
 #include "learner/dyna.hpp"
 #include "learner/dyna_agent.hpp"
@@ -114,10 +115,8 @@ std::string check() {
         return "--threads must be in [1, 32] (got " + std::to_string(opts.threads) + ")";
     if (opts.capacity < 100) return "--model-capacity must be >= 100";
     if (!(opts.eps >= 0)) return "--knn-eps must be >= 0";
-    if (opts.knn_distance != "periodic" && opts.knn_distance != "plain")
-        return "--knn-distance must be 'periodic' or 'plain' (got '" + opts.knn_distance + "')";
-    if (opts.reward_fit != "linear" && opts.reward_fit != "quadratic")
-        return "--reward-fit must be 'linear' or 'quadratic' (got '" + opts.reward_fit + "')";
+    LwrConfig scratch;
+    if (std::string e = set_lwr_options(opts.knn_distance, opts.reward_fit, scratch); !e.empty()) return e;
     if (opts.reward_fit == "quadratic" && (opts.known_reward || opts.perfect_model || opts.model == "sogp"))
         return "--reward-fit quadratic refits the LWR model's learned reward: not with --known-reward, "
                "--perfect-model or --model sogp";
@@ -147,8 +146,7 @@ DynaConfig config_for(const RunContext& ctx) {
     c.seed = ctx.seed ^ 0xD1B54A32D192ED03ull;
     c.lwr.capacity = static_cast<std::size_t>(opts.capacity);
     c.lwr.eps = static_cast<float>(opts.eps);
-    c.lwr.periodic_distance = opts.knn_distance == "periodic";
-    c.lwr.reward_fit = opts.reward_fit == "quadratic" ? LwrConfig::RewardFit::quadratic : LwrConfig::RewardFit::linear;
+    set_lwr_options(opts.knn_distance, opts.reward_fit, c.lwr);  // validated by check()
     c.alpha_scale = opts.plan_alpha_scale;
     c.plan_in_test_trials = opts.plan_in_tests;
     c.episode_steps = opts.episode_steps;

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "firmware_host/common/task_registry.hpp"
+#include "firmware_host/learn/lwr_options.hpp"
 #include "learner/dyna.hpp"
 #include "learner/dyna_planner.hpp"
 #include "learner/lwr_model.hpp"
@@ -173,23 +174,15 @@ int bench_planning_command(const BenchPlanningOptions& o) {
         std::fprintf(stderr, "learn bench-planning: --seconds must be > 0 and --eps >= 0\n");
         return 2;
     }
-    if (o.knn_distance != "periodic" && o.knn_distance != "plain") {
-        std::fprintf(stderr, "learn bench-planning: --knn-distance must be periodic or plain (got '%s')\n",
-                     o.knn_distance.c_str());
-        return 2;
-    }
-    if (o.reward_fit != "linear" && o.reward_fit != "quadratic") {
-        std::fprintf(stderr, "learn bench-planning: --reward-fit must be linear or quadratic (got '%s')\n",
-                     o.reward_fit.c_str());
+    DynaConfig cfg;
+    if (const std::string e = set_lwr_options(o.knn_distance, o.reward_fit, cfg.lwr); !e.empty()) {
+        std::fprintf(stderr, "learn bench-planning: %s\n", e.c_str());
         return 2;
     }
     const Problem& p = task->problem;
-    DynaConfig cfg;
     cfg.lwr.capacity = static_cast<std::size_t>(o.model_size);
     cfg.lwr.eps = static_cast<float>(o.eps);
     cfg.lwr.leaf_size = static_cast<std::size_t>(std::max(1L, o.leaf_size));
-    cfg.lwr.periodic_distance = o.knn_distance == "periodic";
-    if (o.reward_fit == "quadratic") cfg.lwr.reward_fit = LwrConfig::RewardFit::quadratic;
     std::string why;
     auto model = make_lwr_model(p, cfg.lwr, &why);
     if (!model) {

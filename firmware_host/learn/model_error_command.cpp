@@ -8,6 +8,7 @@
 #include "firmware_host/common/task_registry.hpp"
 #include "firmware_host/learn/bench_planning.hpp"
 #include "firmware_host/learn/commands.hpp"
+#include "firmware_host/learn/lwr_options.hpp"
 #include "learner/experiment.hpp"
 #include "learner/lwr_model.hpp"
 #include "learner/model_error.hpp"
@@ -53,16 +54,11 @@ int model_error_command(const ModelErrorOptions& o) {
     if (o.horizon < 1 || o.horizon > 10000) return bad("--horizon must be in [1, 10000]");
     if (o.queries < 1 || o.queries > 10000000) return bad("--queries must be in [1, 10^7]");
     if (!(o.eps >= 0)) return bad("--knn-eps must be >= 0");
-    if (o.knn_distance != "periodic" && o.knn_distance != "plain")
-        return bad("--knn-distance must be periodic or plain (got '" + o.knn_distance + "')");
-    if (o.reward_fit != "linear" && o.reward_fit != "quadratic")
-        return bad("--reward-fit must be linear or quadratic (got '" + o.reward_fit + "')");
-    const learner::Problem& p = t->problem;
     learner::LwrConfig lc;
+    if (const std::string e = set_lwr_options(o.knn_distance, o.reward_fit, lc); !e.empty()) return bad(e);
+    const learner::Problem& p = t->problem;
     lc.capacity = static_cast<std::size_t>(o.model_size);
     lc.eps = static_cast<float>(o.eps);
-    lc.periodic_distance = o.knn_distance == "periodic";
-    lc.reward_fit = o.reward_fit == "quadratic" ? learner::LwrConfig::RewardFit::quadratic : learner::LwrConfig::RewardFit::linear;
     std::string why;
     auto model = learner::make_lwr_model(p, lc, &why);
     if (!model) return bad(why);
