@@ -47,6 +47,12 @@ namespace rtdyna::learner {
 
 enum class PlanStart : uint8_t { experienced_start, current_state, random_experienced };
 enum class PlanTiming : uint8_t { free, lockstep, inline_ };
+// A predicted state outside the model's ranges (a non-periodic coordinate; Section III-D chose
+// the ranges "such that [they are] not exceeded during normal operation"): plan on from it (the
+// default), end the planning episode without an update (what the authors' grl DynaAgent does
+// with a prediction outside its observation range), or take it as a terminal state (the
+// cart-double-pole's ranges of x and both angles, and the cart-pole's of x, are its failure bounds).
+enum class OutOfRange : uint8_t { plan_on, end_episode, terminal };
 
 const char* to_string(PlanStart s) noexcept;
 const char* to_string(PlanTiming t) noexcept;
@@ -81,6 +87,7 @@ struct DynaConfig {
     // length. Section IV-B bounds a trajectory only by σ; a cap is still needed, since a model can
     // stay reliable forever (a pendulum at rest).
     int episode_steps = 0;
+    OutOfRange out_of_range = OutOfRange::plan_on;  // a diagnostic, off the paper (RESULTS.md)
     uint64_t seed = 1;                        // planner i draws from Rng(seed, i)
     double rebuild_every_s = 1.0;             // of experience (Algorithm 1: ModelThread at 1 Hz)
     LwrConfig lwr;

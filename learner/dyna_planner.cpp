@@ -26,6 +26,7 @@ Planner::Planner(const Problem& p, WeightTable& table, Model& model, const DynaC
       epsilon_(cfg.epsilon >= 0 ? cfg.epsilon : p.epsilon),
       gamma_(p.gamma),
       episode_cap_(cfg.episode_steps > 0 ? cfg.episode_steps : steps_per_trial(p)),
+      out_of_range_(static_cast<int>(cfg.out_of_range)),
       rng_(seed) {
     rng_snapshot_.store(rng_.state());
     if (!reader_) throw std::invalid_argument("dyna: no model reader left (too many planners)");
@@ -81,19 +82,26 @@ bool Planner::step() noexcept {
             return false;
         }
     }
-    // Counted, not acted on: the paper bounds a trajectory only by σ (above), and a predicted
-    // state beyond a range (a velocity past the two-link's saturation, a cart past the track)
-    // is still planned from. docs/RESULTS.md has what clamping or ending there did.
+    // By default counted, not acted on: the paper bounds a trajectory only by σ (above), and a
+    // predicted state beyond a range (a velocity past the two-link's saturation, a cart past the
+    // track) is still planned from. docs/RESULTS.md has what clamping, ending or terminating there did.
+    bool outside = false;
     for (int j = 0; j < p_.state_dim; ++j)
         if (!p_.periodic[j] && !(pr.s_next[j] >= p_.state_lo[j] && pr.s_next[j] <= p_.state_hi[j])) {
             PlannerCounters::bump(c_.out_of_range);
+            outside = true;
             break;
         }
+    if (outside && static_cast<OutOfRange>(out_of_range_) == OutOfRange::end_episode) {
+        in_episode_ = false;
+        return false;
+    }
     if (mean_reward_) pr.r = pr.r_mean + reward_sd_bonus_ * pr.r_sd;
     if (known_reward_) {  // Table II "known reward function": true reward and termination
         pr.r = env_->reward(s_, a_, pr.s_next);
         pr.terminal = env_->terminal(pr.s_next);
     }
+    if (outside && static_cast<OutOfRange>(out_of_range_) == OutOfRange::terminal) pr.terminal = true;
     pr.r = reward_scale_ * pr.r + reward_offset_;
     const double q_sa = q_.value(f_);
     if (pr.terminal) {

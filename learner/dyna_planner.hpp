@@ -69,6 +69,7 @@ private:
     double reward_scale_, reward_offset_;
     double alpha_, epsilon_, gamma_;
     int episode_cap_;
+    int out_of_range_;  // an OutOfRange (dyna.hpp), stored as start_kind_ is
     rt::Rng rng_;
     rt::Seqlock<rt::Rng::State> rng_snapshot_;
     bool in_episode_ = false;

@@ -73,6 +73,7 @@ struct Opts {
     double plan_alpha_scale = 0.1;  // Section VI: planning alpha = agent alpha / 10
     bool plan_in_tests = false;
     int episode_steps = 0;
+    std::string out_of_range = "plan-on";
     std::string cpus;
 } opts;
 
@@ -123,6 +124,8 @@ std::string check() {
     if (!(opts.plan_alpha_scale >= 0 && opts.plan_alpha_scale <= 1)) return "--plan-alpha-scale must be in [0, 1]";
     if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
     if (opts.episode_steps < 0) return "--plan-episode-steps must be >= 0 (0: the task's trial length)";
+    if (opts.out_of_range != "plan-on" && opts.out_of_range != "end" && opts.out_of_range != "terminal")
+        return "--plan-out-of-range must be 'plan-on', 'end' or 'terminal' (got '" + opts.out_of_range + "')";
     std::vector<long> c;
     std::string err;
     if (!opts.cpus.empty() && !parse_ints(opts.cpus, c, err)) return "--cpus: " + err;
@@ -150,6 +153,9 @@ DynaConfig config_for(const RunContext& ctx) {
     c.alpha_scale = opts.plan_alpha_scale;
     c.plan_in_test_trials = opts.plan_in_tests;
     c.episode_steps = opts.episode_steps;
+    c.out_of_range = opts.out_of_range == "end"        ? OutOfRange::end_episode
+                     : opts.out_of_range == "terminal" ? OutOfRange::terminal
+                                                       : OutOfRange::plan_on;
     if (!opts.cpus.empty()) {
         std::vector<long> v;
         std::string err;
@@ -332,6 +338,11 @@ void add_options(CLI::App& run) {
         ->group(g);
     run.add_option("--plan-episode-steps", opts.episode_steps,
                    "dyna: cut a planning episode after N steps (0: the task's trial length)")
+        ->group(g)
+        ->capture_default_str();
+    run.add_option("--plan-out-of-range", opts.out_of_range,
+                   "dyna: a predicted state outside the ranges: plan-on (the paper's), end (the episode, no update; "
+                   "as the authors' grl) or terminal")
         ->group(g)
         ->capture_default_str();
     run.add_option("--knn-eps", opts.eps, "dyna: approximate kNN search epsilon (0 = exact)")

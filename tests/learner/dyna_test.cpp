@@ -240,6 +240,45 @@ TEST(Dyna, a_prediction_beyond_a_state_range_is_counted_and_planned_from_as_pred
     DOUBLES_EQUAL(3.0, std::max(v[0], std::max(v[1], v[2])), 1e-3);  // Q = s'[1], not clamped to 1
 }
 
+TEST(Dyna, a_prediction_beyond_a_state_range_ends_the_episode_or_is_terminal_when_asked) {
+    // Every stored transition adds 3 to s[1] (range [-1, 1]) and earns 2; none terminates.
+    const Problem p = integrator_problem();
+    auto model = make_lwr_model(p, LwrConfig{});
+    fill_around_origin(*model, 300, 5, StateVec{0.0, 0.0}, [](Transition& t, Rng&) {
+        t.s_next[1] += 3.0;
+        t.r = 2.0;
+    });
+    for (OutOfRange o : {OutOfRange::plan_on, OutOfRange::end_episode, OutOfRange::terminal}) {
+        WeightTable table(1 << 14);
+        table.fill(1.0f / kTilings);  // Q = 1 everywhere: a bootstrap would show
+        DynaConfig cfg = small_config();
+        cfg.readout = Readout::mean;
+        cfg.alpha_scale = 1.0 / p.alpha;
+        cfg.out_of_range = o;
+        Planner pl(p, table, *model, cfg, nullptr, nullptr, 6);
+        const bool updated = pl.step();
+        CHECK_EQUAL(1u, pl.counters().out_of_range.load());
+        double v[kMaxActions];
+        QFunction(p, table).values(StateVec{0.0, 0.0}, v);
+        const double highest = std::max(v[0], std::max(v[1], v[2]));
+        if (o == OutOfRange::end_episode) {  // dropped: no update, the episode is over
+            CHECK(!updated);
+            CHECK(!pl.in_episode());
+            CHECK_EQUAL(0u, pl.counters().updates.load());
+            DOUBLES_EQUAL(1.0, highest, 1e-5);
+        } else if (o == OutOfRange::terminal) {  // absorbing: target r = 2, no bootstrap
+            CHECK(updated);
+            CHECK(!pl.in_episode());
+            CHECK_EQUAL(1u, pl.counters().terminals.load());
+            DOUBLES_EQUAL(2.0, highest, 1e-3);
+        } else {  // planned on: target r + γ Q(s', a') = 2 + γ
+            CHECK(updated);
+            CHECK(pl.in_episode());
+            DOUBLES_EQUAL(2.0 + p.gamma, highest, 1e-3);
+        }
+    }
+}
+
 TEST(Dyna, a_planning_step_allocates_nothing) {
     if (!rtdyna::rt::alloc_counting_active()) return;  // sanitizer build: no counting interposer
     const Problem p = integrator_problem();
