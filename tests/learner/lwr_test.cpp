@@ -28,6 +28,14 @@ Transition linear_step(const StateVec& s, int a, double noise, Rng& rng) {
     return t;
 }
 
+// A query inside the data's [-1, 1]², away from its edges (s[0] drawn first, then s[1]).
+StateVec inner_query(Rng& rng) {
+    StateVec s{};
+    s[0] = rng.uniform(-0.8, 0.8);
+    s[1] = rng.uniform(-0.8, 0.8);
+    return s;
+}
+
 std::unique_ptr<Model> filled_model(int n, double noise, float eps, uint64_t seed,
                                     LwrConfig::RewardFit fit = LwrConfig::RewardFit::linear) {
     LwrConfig cfg;
@@ -96,9 +104,7 @@ TEST(Lwr, on_noisy_data_the_variance_estimate_is_close_to_the_noise_variance) {
     double sum_var = 0, sum_rvar = 0;
     const int n = 2000;
     for (int t = 0; t < n; ++t) {
-        StateVec s{};
-        s[0] = rng.uniform(-0.8, 0.8);
-        s[1] = rng.uniform(-0.8, 0.8);
+        const StateVec s = inner_query(rng);
         Prediction p;
         CHECK(rd->predict(s, static_cast<int>(rng.below(3)), Readout::mean, rng, p) == PredictStatus::ok);
         sum_var += p.s_sd[0] * p.s_sd[0];
@@ -222,6 +228,7 @@ TEST(Lwr, plain_distance_keeps_a_neighbourhood_on_its_own_side_of_plus_minus_pi)
 }
 
 namespace {
+double peaked_reward(const StateVec& s) { return 1 - 4 * s[0] * s[0] - s[1] * s[1] + 0.5 * s[0]; }
 // s' = s + 0.1 [s1, -s0] + 0.02 u, r = 1 - 4 s0² - s1² + 0.5 s0 (+ noise): a reward peaked at
 // (1/16, 0), as the two-link's is at its goal; 3000 transitions over [-1, 1]².
 std::unique_ptr<Model> peaked_reward_model(LwrConfig::RewardFit fit, double noise, uint64_t seed) {
@@ -237,13 +244,12 @@ std::unique_ptr<Model> peaked_reward_model(LwrConfig::RewardFit fit, double nois
         t.a = static_cast<int>(rng.below(3));
         t.s_next[0] = t.s[0] + 0.1 * t.s[1] + 0.02 * (t.a - 1);
         t.s_next[1] = t.s[1] - 0.1 * t.s[0];
-        t.r = 1 - 4 * t.s[0] * t.s[0] - t.s[1] * t.s[1] + 0.5 * t.s[0] + noise * rng.normal();
+        t.r = peaked_reward(t.s) + noise * rng.normal();
         m->add(t);
     }
     m->publish();
     return m;
 }
-double peaked_reward(const StateVec& s) { return 1 - 4 * s[0] * s[0] - s[1] * s[1] + 0.5 * s[0]; }
 }  // namespace
 
 TEST(Lwr, the_quadratic_reward_fit_reproduces_a_peaked_reward_where_the_linear_fit_lies_below_it) {
@@ -256,9 +262,7 @@ TEST(Lwr, the_quadratic_reward_fit_reproduces_a_peaked_reward_where_the_linear_f
     double worst_quad = 0, mean_lin = 0;
     const int n = 200;
     for (int i = 0; i < n; ++i) {
-        StateVec s{};
-        s[0] = rng.uniform(-0.8, 0.8);
-        s[1] = rng.uniform(-0.8, 0.8);
+        const StateVec s = inner_query(rng);
         const int a = static_cast<int>(rng.below(3));
         Prediction pl, pq;
         CHECK(rl->predict(s, a, Readout::mean, rng, pl) == PredictStatus::ok);
@@ -283,9 +287,7 @@ TEST(Lwr, the_quadratic_reward_fit_estimates_the_noise_variance_of_a_peaked_rewa
     double sum_var = 0;
     const int n = 2000;
     for (int i = 0; i < n; ++i) {
-        StateVec s{};
-        s[0] = rng.uniform(-0.8, 0.8);
-        s[1] = rng.uniform(-0.8, 0.8);
+        const StateVec s = inner_query(rng);
         Prediction p;
         CHECK(rq->predict(s, static_cast<int>(rng.below(3)), Readout::mean, rng, p) == PredictStatus::ok);
         sum_var += p.r_sd * p.r_sd;
