@@ -33,6 +33,7 @@
 #include <thread>
 #include <vector>
 
+#include "learner/dyna_options.hpp"
 #include "learner/lwr_model.hpp"
 #include "learner/sogp_model.hpp"
 #include "learner/model.hpp"
@@ -44,18 +45,6 @@
 #include "rt/spsc_ring.hpp"
 
 namespace rtdyna::learner {
-
-enum class PlanStart : uint8_t { experienced_start, current_state, random_experienced };
-enum class PlanTiming : uint8_t { free, lockstep, inline_ };
-// A predicted state outside the model's ranges (a non-periodic coordinate; Section III-D chose
-// the ranges "such that [they are] not exceeded during normal operation"): plan on from it (the
-// default), end the planning episode without an update (what the authors' grl DynaAgent does
-// with a prediction outside its observation range), or take it as a terminal state (the
-// cart-double-pole's ranges of x and both angles, and the cart-pole's of x, are its failure bounds).
-enum class OutOfRange : uint8_t { plan_on, end_episode, terminal };
-
-const char* to_string(PlanStart s) noexcept;
-const char* to_string(PlanTiming t) noexcept;
 
 struct DynaConfig {
     int planners = 1;                         // P planning threads (0 is allowed: model only)

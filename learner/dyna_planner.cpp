@@ -16,7 +16,7 @@ Planner::Planner(const Problem& p, WeightTable& table, Model& model, const DynaC
       env_(env),
       owner_(owner),
       readout_(cfg.readout),
-      start_kind_(static_cast<int>(cfg.start)),
+      start_(cfg.start),
       known_reward_(cfg.known_reward),
       mean_reward_(cfg.mean_reward),
       reward_sd_bonus_(cfg.reward_sd_bonus),
@@ -26,7 +26,7 @@ Planner::Planner(const Problem& p, WeightTable& table, Model& model, const DynaC
       epsilon_(cfg.epsilon >= 0 ? cfg.epsilon : p.epsilon),
       gamma_(p.gamma),
       episode_cap_(cfg.episode_steps > 0 ? cfg.episode_steps : steps_per_trial(p)),
-      out_of_range_(static_cast<int>(cfg.out_of_range)),
+      out_of_range_(cfg.out_of_range),
       rng_(seed) {
     rng_snapshot_.store(rng_.state());
     if (!reader_) throw std::invalid_argument("dyna: no model reader left (too many planners)");
@@ -36,7 +36,7 @@ Planner::Planner(const Problem& p, WeightTable& table, Model& model, const DynaC
 bool Planner::begin() noexcept {
     rng_snapshot_.store(rng_.state());  // seqlock write: wait-free for this (the only) writer
     bool ok = false;
-    switch (static_cast<PlanStart>(start_kind_)) {
+    switch (start_) {
         case PlanStart::experienced_start: ok = reader_->random_start_state(rng_, s_); break;
         case PlanStart::current_state:
             ok = owner_ && owner_->read_current_state(s_);
@@ -92,7 +92,7 @@ bool Planner::step() noexcept {
             outside = true;
             break;
         }
-    if (outside && static_cast<OutOfRange>(out_of_range_) == OutOfRange::end_episode) {
+    if (outside && out_of_range_ == OutOfRange::end_episode) {
         in_episode_ = false;
         return false;
     }
@@ -101,7 +101,7 @@ bool Planner::step() noexcept {
         pr.r = env_->reward(s_, a_, pr.s_next);
         pr.terminal = env_->terminal(pr.s_next);
     }
-    if (outside && static_cast<OutOfRange>(out_of_range_) == OutOfRange::terminal) pr.terminal = true;
+    if (outside && out_of_range_ == OutOfRange::terminal) pr.terminal = true;
     pr.r = reward_scale_ * pr.r + reward_offset_;
     const double q_sa = q_.value(f_);
     if (pr.terminal) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "learner/dyna_options.hpp"
 #include "learner/model.hpp"
 #include "learner/problem.hpp"
 #include "learner/q_function.hpp"
@@ -62,14 +63,14 @@ private:
     const Environment* env_;
     const Dyna* owner_;
     Readout readout_;
-    int start_kind_;
+    PlanStart start_;
     bool known_reward_;
     bool mean_reward_;
     double reward_sd_bonus_;
     double reward_scale_, reward_offset_;
     double alpha_, epsilon_, gamma_;
     int episode_cap_;
-    int out_of_range_;  // an OutOfRange (dyna.hpp), stored as start_kind_ is
+    OutOfRange out_of_range_;
     rt::Rng rng_;
     rt::Seqlock<rt::Rng::State> rng_snapshot_;
     bool in_episode_ = false;

@@ -1,0 +1,20 @@
+#pragma once
+// The choices that make Table II's DYNA variants, in a header of their own so that the planner
+// (dyna_planner.hpp) can hold them without including all of dyna.hpp.
+#include <cstdint>
+
+namespace rtdyna::learner {
+
+enum class PlanStart : uint8_t { experienced_start, current_state, random_experienced };
+enum class PlanTiming : uint8_t { free, lockstep, inline_ };
+// A predicted state outside the model's ranges (a non-periodic coordinate; Section III-D chose
+// the ranges "such that [they are] not exceeded during normal operation"): plan on from it (the
+// default), end the planning episode without an update (what the authors' grl DynaAgent does
+// with a prediction outside its observation range), or take it as a terminal state (the
+// cart-double-pole's ranges of x and both angles, and the cart-pole's of x, are its failure bounds).
+enum class OutOfRange : uint8_t { plan_on, end_episode, terminal };
+
+const char* to_string(PlanStart s) noexcept;
+const char* to_string(PlanTiming t) noexcept;
+
+}  // namespace rtdyna::learner
