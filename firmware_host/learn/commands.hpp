@@ -13,6 +13,7 @@ struct RunOptions {
     std::string tasks = "pendulum";  // comma-separated, or "all" (the four simulated tasks)
     std::string algo = "sarsa";
     int runs = 10;
+    int first_run = 1;  // runs first_run .. first_run + runs - 1, seeded as in one longer batch
     uint64_t seed = 1;
     std::optional<double> max_time_s;   // default: per task (task_settings)
     std::optional<double> threshold;    // default: per task (task_settings)

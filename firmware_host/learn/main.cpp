@@ -22,6 +22,10 @@ int main(int argc, char** argv) {
     run->add_option("--algo", ro.algo, "algorithm: " + algo_names)->capture_default_str();
     run->add_option("--runs", ro.runs, "independent runs per task (>= 1)")->capture_default_str();
     run->add_option("--seed", ro.seed, "base seed; run i uses a seed derived from (seed, i)")->capture_default_str();
+    run->add_option("--first-run", ro.first_run,
+                    "number of the first run: a batch of --runs from here has the seeds those runs have in "
+                    "a batch from 1 (to split a table's row, or repeat one of its runs)")
+        ->capture_default_str();
     run->add_option("--max-time", ro.max_time_s, "simulated learning seconds per run (default: per task)");
     run->add_option("--threshold", ro.threshold, "rise-time threshold (default: per task, docs/RESULTS.md)");
     run->add_option("--csv", ro.csv, "write learning curves: task,algo,run,sim_time_s,test_return");

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -95,6 +96,8 @@ int run_command(const RunOptions& o) {
         return bad("unknown algorithm '" + o.algo + "' (known: " + names + ")");
     }
     if (o.runs < 1) return bad("--runs must be >= 1 (got " + std::to_string(o.runs) + ")");
+    if (o.first_run < 1 || o.first_run > std::numeric_limits<int>::max() - o.runs)
+        return bad("--first-run must be >= 1 and leave room for --runs (got " + std::to_string(o.first_run) + ")");
     if (o.jobs < 1) return bad("--jobs must be >= 1 (got " + std::to_string(o.jobs) + ")");
     if (o.table_bits < 10 || o.table_bits > 30)
         return bad("--table-bits must be in [10, 30] (got " + std::to_string(o.table_bits) + ")");
@@ -170,9 +173,10 @@ int run_command(const RunOptions& o) {
         auto worker = [&] {
             for (int i = next++; i < o.runs; i = next++) {
                 RunOutcome& ro = out[static_cast<std::size_t>(i)];
+                const int index = o.first_run - 1 + i;  // the run's place in a batch from 1
                 try {
-                    const uint64_t seed = learner::run_seed(o.seed, i);
-                    RunContext ctx{*tp.task, tp.problem, *tp.task->env, table_size, i, seed, tp.max_time_s};
+                    const uint64_t seed = learner::run_seed(o.seed, index);
+                    RunContext ctx{*tp.task, tp.problem, *tp.task->env, table_size, index, seed, tp.max_time_s};
                     std::unique_ptr<learner::Agent> agent = algo->make(ctx);
                     learner::ExperimentConfig cfg;
                     cfg.max_time_s = tp.max_time_s;
@@ -188,13 +192,13 @@ int run_command(const RunOptions& o) {
                     std::lock_guard<std::mutex> lk(print_mu);
                     if (!ro.error.empty())
                         std::fprintf(stderr, "[%s %s] run %d failed: %s\n", tp.task->name, o.algo.c_str(),
-                                     i + 1, ro.error.c_str());
+                                     index + 1, ro.error.c_str());
                     else {
                         char rise[32];
                         if (ro.rise) std::snprintf(rise, sizeof rise, "%.1f s", *ro.rise);
                         else std::snprintf(rise, sizeof rise, "not reached");
                         std::printf("[%s %s] run %d (%d/%d done): rise %s, end %.2f, %llu trials, %.0f s simulated, wall %.1f s\n",
-                                    tp.task->name, o.algo.c_str(), i + 1, k, o.runs, rise,
+                                    tp.task->name, o.algo.c_str(), index + 1, k, o.runs, rise,
                                     ro.end.value_or(NAN),
                                     static_cast<unsigned long long>(ro.result.learning_trials),
                                     ro.result.sim_time_s, ro.result.wall_s);
@@ -240,7 +244,7 @@ int run_command(const RunOptions& o) {
             }
             if (csv)
                 for (const auto& pt : ro.result.curve)
-                    std::fprintf(csv, "%s,%s,%d,%.17g,%.17g\n", tp.task->name, o.algo.c_str(), i + 1,
+                    std::fprintf(csv, "%s,%s,%d,%.17g,%.17g\n", tp.task->name, o.algo.c_str(), o.first_run + i,
                                  pt.sim_time_s, pt.test_return);
         }
         s.rise = learner::mean_ci95(rises);
@@ -279,13 +283,13 @@ int run_command(const RunOptions& o) {
                          "  {\"task\": \"%s\", \"algo\": \"%s\", \"runs\": %d, \"rise_mean\": %s, "
                          "\"rise_ci95\": %s, \"end_mean\": %s, \"end_ci95\": %s, \"rise_reached\": %d, "
                          "\"wall_s\": %s, \"threshold\": %s, \"max_time_s\": %s, \"sim_time_mean_s\": %s, "
-                         "\"seed\": %llu, \"td_updates_per_run\": %s, \"planning_updates_per_run\": %s",
+                         "\"seed\": %llu, \"first_run\": %d, \"td_updates_per_run\": %s, \"planning_updates_per_run\": %s",
                          json_escape(s.task).c_str(), json_escape(s.algo).c_str(), s.runs,
                          s.rise_reached ? num(s.rise.mean).c_str() : "null",
                          s.rise_reached ? num(s.rise.ci95).c_str() : "null", num(s.end.mean).c_str(),
                          num(s.end.ci95).c_str(), s.rise_reached, num(s.wall_s).c_str(),
                          num(tp.threshold).c_str(), num(tp.max_time_s).c_str(),
-                         num(s.sim_time_mean_s).c_str(), static_cast<unsigned long long>(o.seed),
+                         num(s.sim_time_mean_s).c_str(), static_cast<unsigned long long>(o.seed), o.first_run,
                          num(s.td_updates_per_run).c_str(), num(s.planning_updates_per_run).c_str());
             for (const auto& [name, v] : s.extras)
                 std::fprintf(json, ", \"%s\": %s", json_escape(name).c_str(), num(v).c_str());

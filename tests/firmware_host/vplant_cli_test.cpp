@@ -3,13 +3,10 @@
 // pendulum), reading the pty path from vplant's first output line.
 #include "boards/board_factory.hpp"
 #include "hal/bus_spec.hpp"
-
-#include <sys/wait.h>
-#include <unistd.h>
+#include "tests/firmware_host/program_runner.hpp"
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <string>
 #include <thread>
@@ -20,38 +17,11 @@ using namespace rtdyna;
 using namespace rtdyna::boards;
 
 namespace {
-// <BUILD>/tests/test_firmware_host -> <BUILD>/bin/vplant
-std::string vplant_path() {
-    char buf[4096];
-    const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-    if (n <= 0) return "";
-    std::string exe(buf, static_cast<std::size_t>(n));
-    const std::string dir = exe.substr(0, exe.rfind('/'));
-    return dir.substr(0, dir.rfind('/')) + "/bin/vplant";
-}
-bool have_vplant() { return access(vplant_path().c_str(), X_OK) == 0; }
-// The command that starts vplant. Under an emulator (make ARCH=arm64 test: the suite runs in
-// qemu-user and the host cannot exec an arm64 vplant by itself) the suite's wrapper names the
-// emulator in RTDYNA_TEST_EMULATOR, and vplant runs under it too.
-std::string vplant_command() {
-    const char* emu = std::getenv("RTDYNA_TEST_EMULATOR");
-    return (emu && *emu ? std::string(emu) + " " : std::string()) + vplant_path();
-}
-
-struct Run {
-    int status = -1;
-    std::string out;
-};
-Run run_vplant(const std::string& args) {
-    Run r;
-    FILE* p = popen((vplant_command() + " " + args + " 2>&1").c_str(), "r");
-    if (!p) return r;
-    char line[512];
-    while (fgets(line, sizeof line, p)) r.out += line;
-    const int st = pclose(p);
-    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return r;
-}
+bool have_vplant() { return rtdyna::testing::have_program("vplant"); }
+std::string vplant_path() { return rtdyna::testing::program_path("vplant"); }
+std::string vplant_command() { return rtdyna::testing::program_command("vplant"); }
+using Run = rtdyna::testing::ProgramRun;
+Run run_vplant(const std::string& args) { return rtdyna::testing::run_program("vplant", args); }
 int64_t now_ns() {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
