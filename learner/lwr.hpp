@@ -347,7 +347,7 @@ struct Lwr {
         out.r = out.r_mean + (mode == Readout::stochastic ? out.r_sd * rng.normal() : 0.0);
         const double pt = f.mean(S + 1) < 0 ? 0.0 : (f.mean(S + 1) > 1 ? 1.0 : f.mean(S + 1));
         out.terminal_p = pt;
-        out.terminal = mode == Readout::stochastic ? (rng.uniform() < pt) : (pt >= 0.5);
+        out.terminal = mode == Readout::mean ? (pt >= 0.5) : (rng.uniform() < pt);
     }
 };
 

@@ -17,8 +17,11 @@
 namespace rtdyna::learner {
 
 // Stochastic: draw s' and r from the predicted normal distribution, termination from a Bernoulli
-// of its predicted mean (Section III-D). Mean: the deterministic readout (Table II).
-enum class Readout : uint8_t { stochastic, mean };
+// of its predicted mean (Section III-D). Mean: the deterministic readout (Table II): s' and r at
+// their means, termination when its mean is >= 0.5. MeanDrawnTermination: s' and r at their
+// means, termination still drawn from its Bernoulli: the other reading of Section VI-C's "taking
+// only the mean", since Section III-D draws termination from its mean alone in either case.
+enum class Readout : uint8_t { stochastic, mean, mean_drawn_termination };
 
 // Why a prediction failed (never a NaN in the output): named results for the planner.
 enum class PredictStatus : uint8_t {

@@ -58,7 +58,7 @@ public:
         out.r_sd = sd;
         const double pt = mean[sp.state_dim + 1];
         out.terminal_p = pt;
-        out.terminal = draw ? rng.uniform() < pt : pt >= 0.5;  // linear probability model
+        out.terminal = readout == Readout::mean ? pt >= 0.5 : rng.uniform() < pt;  // linear probability model
         return PredictStatus::ok;
     }
 

@@ -104,8 +104,8 @@ std::string check() {
     if ((opts.mean_reward || opts.reward_sd_bonus != 0) && (opts.known_reward || opts.perfect_model))
         return "--mean-reward and --plan-reward-sd-bonus need a learned reward: not with --known-reward or "
                "--perfect-model";
-    if (opts.readout != "stochastic" && opts.readout != "mean")
-        return "--readout must be 'stochastic' or 'mean' (got '" + opts.readout + "')";
+    if (opts.readout != "stochastic" && opts.readout != "mean" && opts.readout != "mean-drawn-termination")
+        return "--readout must be 'stochastic', 'mean' or 'mean-drawn-termination' (got '" + opts.readout + "')";
     if (opts.start != "experienced" && opts.start != "current" && opts.start != "random")
         return "--start must be 'experienced', 'current' or 'random' (got '" + opts.start + "')";
     const int modes = (opts.lockstep >= 0) + opts.realtime + opts.realtime_equivalent;
@@ -135,7 +135,9 @@ std::string check() {
 DynaConfig config_for(const RunContext& ctx) {
     DynaConfig c;
     c.planners = opts.single_threaded ? 0 : opts.threads;
-    c.readout = opts.readout == "mean" ? Readout::mean : Readout::stochastic;
+    c.readout = opts.readout == "mean"                     ? Readout::mean
+                : opts.readout == "mean-drawn-termination" ? Readout::mean_drawn_termination
+                                                           : Readout::stochastic;
     c.start = opts.start == "current"  ? PlanStart::current_state
               : opts.start == "random" ? PlanStart::random_experienced
                                        : PlanStart::experienced_start;
@@ -283,7 +285,11 @@ void add_options(CLI::App& run) {
     run_app = &run;
     if (!run.get_option_no_throw("--threads"))
         run.add_option("--threads", opts.threads, "dyna: planning threads P")->group(g)->capture_default_str();
-    run.add_option("--readout", opts.readout, "dyna: LWR readout, stochastic|mean")->group(g)->capture_default_str();
+    run.add_option("--readout", opts.readout,
+                   "dyna: LWR readout, stochastic|mean|mean-drawn-termination (s' and r at their means, "
+                   "termination drawn from its mean)")
+        ->group(g)
+        ->capture_default_str();
     run.add_option("--start", opts.start, "dyna: planning start states, experienced|current|random")
         ->group(g)
         ->capture_default_str();

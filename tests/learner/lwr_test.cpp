@@ -134,35 +134,73 @@ TEST(Lwr, stochastic_readout_scatters_around_the_mean_with_the_predicted_spread)
     DOUBLES_EQUAL(mean.s_sd[0], std::sqrt(sum2 / n), 0.1 * mean.s_sd[0]);
 }
 
-TEST(Lwr, termination_is_a_linear_probability_read_out_by_a_bernoulli_draw) {
-    // Half of the transitions near s = 0.5 terminate: p ≈ 0.5.
-    auto m = make_lwr_model(testing::synthetic_problem(1), LwrConfig{});
-    Rng rng(8);
-    for (int i = 0; i < 4000; ++i) {
-        Transition t;
-        t.s[0] = rng.uniform(-1, 1);
-        t.a = static_cast<int>(rng.below(3));
-        t.s_next[0] = t.s[0];
-        t.terminal = rng.uniform() < 0.5;
-        m->add(t);
+namespace {
+// 4000 published transitions s' = s on [-1, 1], each terminal with probability p, and a reader.
+struct RandomlyEndingModel {
+    std::unique_ptr<Model> model = make_lwr_model(testing::synthetic_problem(1), LwrConfig{});
+    std::unique_ptr<ModelReader> reader;
+    RandomlyEndingModel(double p, Rng& rng) {
+        for (int i = 0; i < 4000; ++i) {
+            Transition t;
+            t.s[0] = rng.uniform(-1, 1);
+            t.a = static_cast<int>(rng.below(3));
+            t.s_next[0] = t.s[0];
+            t.terminal = rng.uniform() < p;
+            model->add(t);
+        }
+        model->publish();
+        reader = model->make_reader();
+        reader->refresh();
     }
-    m->publish();
-    auto rd = m->make_reader();
-    rd->refresh();
-    int term = 0;
-    const int n = 4000;
+};
+struct EndingRate {
+    double drawn = 0;   // fraction of predictions that ended
+    double mean_p = 0;  // mean of the predicted termination probability
+};
+// 4000 predictions at states uniform on [-0.8, 0.8].
+EndingRate ending_rate(ModelReader& rd, Readout mode, Rng& rng) {
+    int ended = 0;
     double p_sum = 0;
+    const int n = 4000;
     for (int i = 0; i < n; ++i) {
         Prediction p;
         StateVec s{};
         s[0] = rng.uniform(-0.8, 0.8);
-        CHECK(rd->predict(s, 1, Readout::stochastic, rng, p) == PredictStatus::ok);
+        CHECK(rd.predict(s, 1, mode, rng, p) == PredictStatus::ok);
         CHECK(p.terminal_p >= 0.0 && p.terminal_p <= 1.0);
-        term += p.terminal;
+        ended += p.terminal;
         p_sum += p.terminal_p;
     }
-    DOUBLES_EQUAL(0.5, static_cast<double>(term) / n, 0.05);
-    DOUBLES_EQUAL(p_sum / n, static_cast<double>(term) / n, 0.04);
+    return {static_cast<double>(ended) / n, p_sum / n};
+}
+}  // namespace
+
+TEST(Lwr, termination_is_a_linear_probability_read_out_by_a_bernoulli_draw) {
+    // Half of the transitions terminate: p ≈ 0.5.
+    Rng rng(8);
+    RandomlyEndingModel m(0.5, rng);
+    const EndingRate e = ending_rate(*m.reader, Readout::stochastic, rng);
+    DOUBLES_EQUAL(0.5, e.drawn, 0.05);
+    DOUBLES_EQUAL(e.mean_p, e.drawn, 0.04);
+}
+
+TEST(Lwr, the_mean_readout_ends_at_a_mean_of_one_half_and_with_drawn_termination_at_its_rate) {
+    // 30 % of the transitions terminate at random: p ≈ 0.3 on average, noisy from place to place.
+    Rng rng(9);
+    RandomlyEndingModel m(0.3, rng);
+    const EndingRate e = ending_rate(*m.reader, Readout::mean_drawn_termination, rng);
+    DOUBLES_EQUAL(0.3, e.mean_p, 0.05);
+    DOUBLES_EQUAL(e.mean_p, e.drawn, 0.03);
+    for (double x = -0.8; x <= 0.8; x += 0.01) {
+        const StateVec s{x};
+        Prediction pm, pd;
+        CHECK(m.reader->predict(s, 1, Readout::mean, rng, pm) == PredictStatus::ok);
+        CHECK(m.reader->predict(s, 1, Readout::mean_drawn_termination, rng, pd) == PredictStatus::ok);
+        DOUBLES_EQUAL(pm.s_next[0], pd.s_next[0], 0.0);  // neither draws the state or the reward
+        DOUBLES_EQUAL(pm.r, pd.r, 0.0);
+        DOUBLES_EQUAL(pm.terminal_p, pd.terminal_p, 0.0);
+        CHECK(pm.terminal == (pm.terminal_p >= 0.5));
+    }
 }
 
 namespace {
