@@ -22,6 +22,9 @@ namespace rtdyna::learner {
 // means, termination still drawn from its Bernoulli: the other reading of Section VI-C's "taking
 // only the mean", since Section III-D draws termination from its mean alone in either case.
 enum class Readout : uint8_t { stochastic, mean, mean_drawn_termination };
+// What a readout draws: every model reads its fit out through these two.
+constexpr bool draws_state_and_reward(Readout r) noexcept { return r == Readout::stochastic; }
+constexpr bool draws_termination(Readout r) noexcept { return r != Readout::mean; }
 
 // Why a prediction failed (never a NaN in the output): named results for the planner.
 enum class PredictStatus : uint8_t {

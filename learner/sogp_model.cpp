@@ -45,7 +45,7 @@ public:
         gp_.predict(q, mean, &var);
         const double sd = std::sqrt(var + gp_.config().noise_var);
         if (!std::isfinite(sd)) return PredictStatus::non_finite;
-        const bool draw = readout == Readout::stochastic;
+        const bool draw = draws_state_and_reward(readout);
         for (int j = 0; j < sp.state_dim; ++j) {
             double v = s[j] + mean[j] + (draw ? sd * rng.normal() : 0.0);
             if (sp.periodic[j]) v = wrap_angle(v);
@@ -58,7 +58,7 @@ public:
         out.r_sd = sd;
         const double pt = mean[sp.state_dim + 1];
         out.terminal_p = pt;
-        out.terminal = readout == Readout::mean ? pt >= 0.5 : rng.uniform() < pt;  // linear probability model
+        out.terminal = draws_termination(readout) ? rng.uniform() < pt : pt >= 0.5;  // linear probability model
         return PredictStatus::ok;
     }
 

@@ -170,10 +170,12 @@ int run_command(const RunOptions& o) {
         std::atomic<int> next{0};
         std::atomic<int> done{0};
         const auto t0 = std::chrono::steady_clock::now();
+        // Run i of this batch is run first_run + i of a batch from 1: its seed and its number.
+        auto batch_index = [&](int i) { return o.first_run - 1 + i; };
         auto worker = [&] {
             for (int i = next++; i < o.runs; i = next++) {
                 RunOutcome& ro = out[static_cast<std::size_t>(i)];
-                const int index = o.first_run - 1 + i;  // the run's place in a batch from 1
+                const int index = batch_index(i);
                 try {
                     const uint64_t seed = learner::run_seed(o.seed, index);
                     RunContext ctx{*tp.task, tp.problem, *tp.task->env, table_size, index, seed, tp.max_time_s};
@@ -244,7 +246,7 @@ int run_command(const RunOptions& o) {
             }
             if (csv)
                 for (const auto& pt : ro.result.curve)
-                    std::fprintf(csv, "%s,%s,%d,%.17g,%.17g\n", tp.task->name, o.algo.c_str(), o.first_run + i,
+                    std::fprintf(csv, "%s,%s,%d,%.17g,%.17g\n", tp.task->name, o.algo.c_str(), batch_index(i) + 1,
                                  pt.sim_time_s, pt.test_return);
         }
         s.rise = learner::mean_ci95(rises);
