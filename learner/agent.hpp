@@ -15,6 +15,7 @@
 // in tick() or on its own threads.
 #include <array>
 #include <cstdint>
+#include <cstring>
 
 #include "learner/problem.hpp"
 #include "rt/rng.hpp"
@@ -44,11 +45,17 @@ struct AgentStats {
         const char* name = nullptr;
         double value = 0.0;
     };
-    static constexpr int kMaxExtra = 8;
+    static constexpr int kMaxExtra = 12;  // enough for every agent's (DYNA's runner adds 11)
     std::array<Extra, kMaxExtra> extra{};
     int extra_count = 0;
     void add_extra(const char* name, double value) noexcept {
         if (extra_count < kMaxExtra) extra[static_cast<std::size_t>(extra_count++)] = {name, value};
+    }
+    // The figure added under name, or nullptr.
+    const Extra* find_extra(const char* name) const noexcept {
+        for (int i = 0; i < extra_count; ++i)
+            if (std::strcmp(extra[static_cast<std::size_t>(i)].name, name) == 0) return &extra[static_cast<std::size_t>(i)];
+        return nullptr;
     }
 };
 

@@ -64,7 +64,14 @@ AgentStats DynaAgent::stats() const noexcept {
     s.add_extra("k_per_step", learning_ticks_ ? static_cast<double>(d.planning_steps) / learning_ticks_ : 0.0);
     s.add_extra("model_size", static_cast<double>(d.model_size));
     s.add_extra("rebuilds", static_cast<double>(d.rebuilds));
+    // How the planning episodes ended; the rest failed a prediction (failed_predictions also
+    // counts the steps before the model could predict at all), left a range under
+    // --plan-out-of-range end, or are still going.
+    s.add_extra("planning_episodes", static_cast<double>(d.episodes));
+    s.add_extra("terminal_episodes", static_cast<double>(d.terminals));
+    s.add_extra("timeout_episodes", static_cast<double>(d.timeouts));
     s.add_extra("unreliable_episodes", static_cast<double>(d.unreliable));
+    s.add_extra("failed_predictions", static_cast<double>(d.failed));
     s.add_extra("out_of_range_predictions", static_cast<double>(d.out_of_range));
     return s;
 }

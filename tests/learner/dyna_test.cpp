@@ -512,6 +512,37 @@ TEST(Dyna, planners_plan_during_test_trials_only_when_asked_to) {
     CHECK_EQUAL(30 * (planning.learning_ticks + planning.test_ticks), planning.steps);
 }
 
+TEST(Dyna, the_agent_reports_how_its_planning_episodes_ended) {
+    const Problem p = integrator_problem();
+    Integrator env;
+    WeightTable table(1 << 14);
+    QFunction q(p, table);
+    DynaConfig cfg = small_config();
+    cfg.timing = PlanTiming::lockstep;
+    DynaAgent agent(q, SarsaConfig::from(p), cfg, 30, &env);
+    ExperimentConfig ex;
+    ex.max_time_s = 6.0;
+    const RunResult r = run_experiment(p, env, agent, ex);
+    const DynaStats d = agent.dyna().stats();
+    // Each cause's counting is tested above; here, that the agent passes every count on.
+    CHECK(d.episodes > 10);
+    CHECK(d.timeouts > 0);
+    CHECK(d.terminals + d.timeouts + d.unreliable <= d.episodes);
+    const struct {
+        const char* name;
+        uint64_t value;
+    } ends[] = {{"planning_episodes", d.episodes},
+                {"terminal_episodes", d.terminals},
+                {"timeout_episodes", d.timeouts},
+                {"unreliable_episodes", d.unreliable},
+                {"failed_predictions", d.failed}};
+    for (const auto& e : ends) {
+        const AgentStats::Extra* x = r.stats.find_extra(e.name);
+        CHECK_TEXT(x != nullptr, e.name);
+        if (x) DOUBLES_EQUAL(static_cast<double>(e.value), x->value, 0);
+    }
+}
+
 TEST(Dyna, bad_configurations_are_refused_with_a_named_reason) {
     const Problem p = integrator_problem();
     DynaConfig cfg;

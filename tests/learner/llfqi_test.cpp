@@ -1,6 +1,5 @@
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <memory>
 #include <string>
 #include <thread>
@@ -147,9 +146,8 @@ TEST(Llfqi, an_agent_step_and_an_evaluation_allocate_nothing_between_rebuilds) {
 
 namespace {
 double extra(const AgentStats& s, const char* name) {
-    for (int i = 0; i < s.extra_count; ++i)
-        if (std::strcmp(s.extra[static_cast<std::size_t>(i)].name, name) == 0) return s.extra[static_cast<std::size_t>(i)].value;
-    return -1;
+    const AgentStats::Extra* e = s.find_extra(name);
+    return e ? e->value : -1;
 }
 }  // namespace
 
