@@ -482,11 +482,15 @@ private:
     DynaAgent& a_;
 };
 
-struct TestTrialPlanning {
-    uint64_t steps = 0, learning_ticks = 0, test_ticks = 0;
+// A 6 s lockstep run on the integrator: the planners' counts, what the agent reports to the
+// runner, and the ticks of learning and of test trials.
+struct IntegratorRun {
+    DynaStats dyna;
+    AgentStats agent;
+    uint64_t learning_ticks = 0, test_ticks = 0;
 };
 
-TestTrialPlanning plan_with_tests(bool plan_in_tests) {
+IntegratorRun run_integrator(bool plan_in_tests) {
     const Problem p = integrator_problem();
     Integrator env;
     WeightTable table(1 << 14);
@@ -498,32 +502,23 @@ TestTrialPlanning plan_with_tests(bool plan_in_tests) {
     TickCounter counter(agent);
     ExperimentConfig ex;
     ex.max_time_s = 6.0;
-    run_experiment(p, env, counter, ex);
-    return {agent.dyna().stats().planning_steps, counter.learning_ticks, counter.test_ticks};
+    const RunResult r = run_experiment(p, env, counter, ex);
+    return {agent.dyna().stats(), r.stats, counter.learning_ticks, counter.test_ticks};
 }
 }  // namespace
 
 TEST(Dyna, planners_plan_during_test_trials_only_when_asked_to) {
-    const TestTrialPlanning paused = plan_with_tests(false);
+    const IntegratorRun paused = run_integrator(false);
     CHECK(paused.test_ticks > 50);
-    CHECK_EQUAL(30 * paused.learning_ticks, paused.steps);
-    const TestTrialPlanning planning = plan_with_tests(true);
+    CHECK_EQUAL(30 * paused.learning_ticks, paused.dyna.planning_steps);
+    const IntegratorRun planning = run_integrator(true);
     CHECK(planning.test_ticks > 50);
-    CHECK_EQUAL(30 * (planning.learning_ticks + planning.test_ticks), planning.steps);
+    CHECK_EQUAL(30 * (planning.learning_ticks + planning.test_ticks), planning.dyna.planning_steps);
 }
 
 TEST(Dyna, the_agent_reports_how_its_planning_episodes_ended) {
-    const Problem p = integrator_problem();
-    Integrator env;
-    WeightTable table(1 << 14);
-    QFunction q(p, table);
-    DynaConfig cfg = small_config();
-    cfg.timing = PlanTiming::lockstep;
-    DynaAgent agent(q, SarsaConfig::from(p), cfg, 30, &env);
-    ExperimentConfig ex;
-    ex.max_time_s = 6.0;
-    const RunResult r = run_experiment(p, env, agent, ex);
-    const DynaStats d = agent.dyna().stats();
+    const IntegratorRun run = run_integrator(false);
+    const DynaStats& d = run.dyna;
     // Each cause's counting is tested above; here, that the agent passes every count on.
     CHECK(d.episodes > 10);
     CHECK(d.timeouts > 0);
@@ -537,7 +532,7 @@ TEST(Dyna, the_agent_reports_how_its_planning_episodes_ended) {
                 {"unreliable_episodes", d.unreliable},
                 {"failed_predictions", d.failed}};
     for (const auto& e : ends) {
-        const AgentStats::Extra* x = r.stats.find_extra(e.name);
+        const AgentStats::Extra* x = run.agent.find_extra(e.name);
         CHECK_TEXT(x != nullptr, e.name);
         if (x) DOUBLES_EQUAL(static_cast<double>(e.value), x->value, 0);
     }
