@@ -94,6 +94,34 @@ void sync_shared() {
     flag("--realtime-equivalent", opts.realtime_equivalent);
 }
 
+// A choice flag's names and values, listed once: check() validates with it, config_for() reads
+// it. Empty on success, else the error naming every choice; out is left unchanged then.
+template <class E>
+struct Choice {
+    const char* name;
+    E value;
+};
+template <class E, std::size_t N>
+std::string choose(const char* flag, const std::string& text, const Choice<E> (&choices)[N], E& out) {
+    for (const auto& c : choices)
+        if (text == c.name) {
+            out = c.value;
+            return {};
+        }
+    std::string names;
+    for (std::size_t i = 0; i < N; ++i)
+        names += std::string(i == 0 ? "" : i + 1 == N ? " or " : ", ") + "'" + choices[i].name + "'";
+    return std::string(flag) + " must be " + names + " (got '" + text + "')";
+}
+constexpr Choice<Readout> kReadouts[] = {{"stochastic", Readout::stochastic},
+                                         {"mean", Readout::mean},
+                                         {"mean-drawn-termination", Readout::mean_drawn_termination}};
+constexpr Choice<PlanStart> kStarts[] = {{"experienced", PlanStart::experienced_start},
+                                         {"current", PlanStart::current_state},
+                                         {"random", PlanStart::random_experienced}};
+constexpr Choice<OutOfRange> kOutOfRange[] = {
+    {"plan-on", OutOfRange::plan_on}, {"end", OutOfRange::end_episode}, {"terminal", OutOfRange::terminal}};
+
 std::string check() {
     sync_shared();
     if (opts.model != "lwr" && opts.model != "sogp") return "--model must be 'lwr' or 'sogp' (got '" + opts.model + "')";
@@ -104,10 +132,9 @@ std::string check() {
     if ((opts.mean_reward || opts.reward_sd_bonus != 0) && (opts.known_reward || opts.perfect_model))
         return "--mean-reward and --plan-reward-sd-bonus need a learned reward: not with --known-reward or "
                "--perfect-model";
-    if (opts.readout != "stochastic" && opts.readout != "mean" && opts.readout != "mean-drawn-termination")
-        return "--readout must be 'stochastic', 'mean' or 'mean-drawn-termination' (got '" + opts.readout + "')";
-    if (opts.start != "experienced" && opts.start != "current" && opts.start != "random")
-        return "--start must be 'experienced', 'current' or 'random' (got '" + opts.start + "')";
+    DynaConfig scratch;  // the choices' values, discarded: config_for() sets them again
+    if (std::string e = choose("--readout", opts.readout, kReadouts, scratch.readout); !e.empty()) return e;
+    if (std::string e = choose("--start", opts.start, kStarts, scratch.start); !e.empty()) return e;
     const int modes = (opts.lockstep >= 0) + opts.realtime + opts.realtime_equivalent;
     if (modes > 1) return "choose one of --lockstep K, --realtime, --realtime-equivalent";
     if (opts.single_threaded && opts.realtime)
@@ -116,16 +143,16 @@ std::string check() {
         return "--threads must be in [1, 32] (got " + std::to_string(opts.threads) + ")";
     if (opts.capacity < 100) return "--model-capacity must be >= 100";
     if (!(opts.eps >= 0)) return "--knn-eps must be >= 0";
-    LwrConfig scratch;
-    if (std::string e = set_lwr_options(opts.knn_distance, opts.reward_fit, scratch); !e.empty()) return e;
+    if (std::string e = set_lwr_options(opts.knn_distance, opts.reward_fit, scratch.lwr); !e.empty()) return e;
     if (opts.reward_fit == "quadratic" && (opts.known_reward || opts.perfect_model || opts.model == "sogp"))
         return "--reward-fit quadratic refits the LWR model's learned reward: not with --known-reward, "
                "--perfect-model or --model sogp";
     if (!(opts.plan_alpha_scale >= 0 && opts.plan_alpha_scale <= 1)) return "--plan-alpha-scale must be in [0, 1]";
     if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
     if (opts.episode_steps < 0) return "--plan-episode-steps must be >= 0 (0: the task's trial length)";
-    if (opts.out_of_range != "plan-on" && opts.out_of_range != "end" && opts.out_of_range != "terminal")
-        return "--plan-out-of-range must be 'plan-on', 'end' or 'terminal' (got '" + opts.out_of_range + "')";
+    if (std::string e = choose("--plan-out-of-range", opts.out_of_range, kOutOfRange, scratch.out_of_range);
+        !e.empty())
+        return e;
     std::vector<long> c;
     std::string err;
     if (!opts.cpus.empty() && !parse_ints(opts.cpus, c, err)) return "--cpus: " + err;
@@ -135,12 +162,8 @@ std::string check() {
 DynaConfig config_for(const RunContext& ctx) {
     DynaConfig c;
     c.planners = opts.single_threaded ? 0 : opts.threads;
-    c.readout = opts.readout == "mean"                     ? Readout::mean
-                : opts.readout == "mean-drawn-termination" ? Readout::mean_drawn_termination
-                                                           : Readout::stochastic;
-    c.start = opts.start == "current"  ? PlanStart::current_state
-              : opts.start == "random" ? PlanStart::random_experienced
-                                       : PlanStart::experienced_start;
+    choose("--readout", opts.readout, kReadouts, c.readout);  // each choice validated by check()
+    choose("--start", opts.start, kStarts, c.start);
     c.known_reward = opts.known_reward;
     c.mean_reward = opts.mean_reward || opts.reward_sd_bonus != 0;
     c.reward_sd_bonus = opts.reward_sd_bonus;
@@ -155,9 +178,7 @@ DynaConfig config_for(const RunContext& ctx) {
     c.alpha_scale = opts.plan_alpha_scale;
     c.plan_in_test_trials = opts.plan_in_tests;
     c.episode_steps = opts.episode_steps;
-    c.out_of_range = opts.out_of_range == "end"        ? OutOfRange::end_episode
-                     : opts.out_of_range == "terminal" ? OutOfRange::terminal
-                                                       : OutOfRange::plan_on;
+    choose("--plan-out-of-range", opts.out_of_range, kOutOfRange, c.out_of_range);
     if (!opts.cpus.empty()) {
         std::vector<long> v;
         std::string err;
