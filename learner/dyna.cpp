@@ -17,6 +17,7 @@ const char* to_string(PlanStart s) noexcept {
         case PlanStart::experienced_start: return "experienced";
         case PlanStart::current_state: return "current";
         case PlanStart::random_experienced: return "random";
+        case PlanStart::task_start: return "task";
     }
     return "?";
 }
@@ -40,6 +41,8 @@ std::string validate(const DynaConfig& cfg, const Problem& p, const Environment*
     if (cfg.epsilon > 1) return "dyna: planning epsilon must be <= 1";
     if ((cfg.known_reward || cfg.perfect_model) && !env)
         return "dyna: known reward and perfect model need the task's environment";
+    if (cfg.start == PlanStart::task_start && !env)
+        return "dyna: planning from the task's start distribution needs the task's environment";
     if (cfg.perfect_model && cfg.sogp_model) return "dyna: choose one model: perfect or SOGP";
     if (cfg.mean_reward && (cfg.known_reward || cfg.perfect_model))
         return "dyna: the learned reward's mean needs a learned reward (not known reward or perfect model)";

@@ -5,7 +5,10 @@
 
 namespace rtdyna::learner {
 
-enum class PlanStart : uint8_t { experienced_start, current_state, random_experienced };
+// task_start is a diagnostic, not the paper's: fresh draws from the task's start distribution
+// (it needs the true system), to tell how much the end performance is limited by how few start
+// states a short run has experienced (docs/RESULTS.md, the two-link).
+enum class PlanStart : uint8_t { experienced_start, current_state, random_experienced, task_start };
 enum class PlanTiming : uint8_t { free, lockstep, inline_ };
 // A predicted state outside the model's ranges (a non-periodic coordinate; Section III-D chose
 // the ranges "such that [they are] not exceeded during normal operation"): plan on from it (the

@@ -31,6 +31,8 @@ Planner::Planner(const Problem& p, WeightTable& table, Model& model, const DynaC
     rng_snapshot_.store(rng_.state());
     if (!reader_) throw std::invalid_argument("dyna: no model reader left (too many planners)");
     if (known_reward_ && !env_) throw std::invalid_argument("dyna: known reward needs the task's environment");
+    if (start_ == PlanStart::task_start && !env_)
+        throw std::invalid_argument("dyna: planning from the task's start distribution needs the task's environment");
 }
 
 bool Planner::begin() noexcept {
@@ -43,6 +45,10 @@ bool Planner::begin() noexcept {
             if (!ok) ok = reader_->random_start_state(rng_, s_);
             break;
         case PlanStart::random_experienced: ok = reader_->random_state(rng_, s_); break;
+        case PlanStart::task_start:
+            s_ = env_->start(rng_);  // the constructor checked env_
+            ok = true;
+            break;
     }
     if (!ok) return false;
     double q[kMaxActions];

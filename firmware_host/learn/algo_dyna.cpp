@@ -118,7 +118,8 @@ constexpr Choice<Readout> kReadouts[] = {{"stochastic", Readout::stochastic},
                                          {"mean-drawn-termination", Readout::mean_drawn_termination}};
 constexpr Choice<PlanStart> kStarts[] = {{"experienced", PlanStart::experienced_start},
                                          {"current", PlanStart::current_state},
-                                         {"random", PlanStart::random_experienced}};
+                                         {"random", PlanStart::random_experienced},
+                                         {"task", PlanStart::task_start}};
 constexpr Choice<OutOfRange> kOutOfRange[] = {
     {"plan-on", OutOfRange::plan_on}, {"end", OutOfRange::end_episode}, {"terminal", OutOfRange::terminal}};
 
@@ -311,7 +312,9 @@ void add_options(CLI::App& run) {
                    "termination drawn from its mean)")
         ->group(g)
         ->capture_default_str();
-    run.add_option("--start", opts.start, "dyna: planning start states, experienced|current|random")
+    run.add_option("--start", opts.start,
+                   "dyna: planning start states, experienced|current|random, or task (fresh draws from the task's "
+                   "start distribution; a diagnostic)")
         ->group(g)
         ->capture_default_str();
     run.add_flag("--known-reward", opts.known_reward, "dyna: plan with the task's true reward and termination")->group(g);

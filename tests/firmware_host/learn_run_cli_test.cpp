@@ -81,3 +81,12 @@ TEST(LearnRunCli, a_first_run_below_one_is_a_named_error_and_runs_nothing) {
     CHECK_TEXT(r.out.find("--first-run must be >= 1") != std::string::npos, r.out.c_str());
     CHECK(access((dir + "/none.csv").c_str(), F_OK) != 0);  // validated before any file is written
 }
+
+TEST(LearnRunCli, a_bad_planning_start_is_a_named_error_that_lists_every_choice) {
+    if (!have_program("learn")) return;
+    const auto r = run_program("learn", "run --task pendulum --algo dyna --runs 1 --max-time 1 --start bogus");
+    CHECK(r.status != 0);
+    CHECK_TEXT(r.out.find("--start must be 'experienced', 'current', 'random' or 'task' (got 'bogus')") !=
+                   std::string::npos,
+               r.out.c_str());
+}

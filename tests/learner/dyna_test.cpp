@@ -122,6 +122,41 @@ TEST(Dyna, a_predicted_terminal_state_is_absorbing_and_ends_the_planning_episode
     DOUBLES_EQUAL(-1.0, lowest, 1e-5);
 }
 
+// Each one-step episode (every prediction terminal, α = 1) writes -1 into Q at the state it began
+// in, so Q shows which start states were planned from.
+TEST(Dyna, planning_from_the_task_start_distribution_draws_fresh_starts_instead_of_experienced_ones) {
+    const Problem p = integrator_problem();
+    const StateVec experienced{0.8, 0.8};  // far from the task's starts (|x| <= 0.3, v = 0) in tiles
+    auto model = make_lwr_model(p, LwrConfig{});
+    fill_around_origin(*model, 200, 1, experienced, [](Transition& t, Rng&) {
+        t.r = -1.0;
+        t.terminal = true;
+    });
+    Integrator env;
+    for (PlanStart start : {PlanStart::experienced_start, PlanStart::task_start}) {
+        WeightTable table(1 << 20);  // large enough that no two of the few tiles touched share a weight
+        table.fill(1.0f / kTilings);
+        DynaConfig cfg = small_config();
+        cfg.readout = Readout::mean;
+        cfg.alpha_scale = 1.0 / p.alpha;
+        cfg.start = start;
+        Planner pl(p, table, *model, cfg, &env, nullptr, 3);
+        for (int i = 0; i < 50; ++i) CHECK(pl.step());
+        CHECK_EQUAL(50u, pl.counters().episodes.load());
+        QFunction q(p, table);
+        double at_experienced[kMaxActions], at_first_draw[kMaxActions];
+        q.values(experienced, at_experienced);
+        Rng planner_rng(3);  // the planner's first draw is the task's first start from its seed
+        q.values(env.start(planner_rng), at_first_draw);
+        const bool task = start == PlanStart::task_start;
+        DOUBLES_EQUAL(task ? 1.0 : -1.0, *std::min_element(at_experienced, at_experienced + 3), 1e-5);
+        // Overlapping draws share tiles, so there Q falls below -1; untouched it stays 1.
+        const double first_draw_lowest = *std::min_element(at_first_draw, at_first_draw + 3);
+        if (task) CHECK(first_draw_lowest < -0.99);
+        else DOUBLES_EQUAL(1.0, first_draw_lowest, 1e-5);
+    }
+}
+
 // One absorbing update with α = 1 writes its reward into Q(s, a), so the planner's reward shows.
 TEST(Dyna, the_mean_reward_option_plans_on_the_learned_mean_plus_its_sd_bonus_and_scale_and_offset_apply) {
     const Problem p = integrator_problem();
@@ -554,6 +589,9 @@ TEST(Dyna, bad_configurations_are_refused_with_a_named_reason) {
     STRCMP_CONTAINS("episode steps", validate(cfg, p, nullptr).c_str());
     cfg.episode_steps = 0;
     CHECK(validate(cfg, p, nullptr).empty());
+    cfg.start = PlanStart::task_start;
+    STRCMP_CONTAINS("start distribution needs the task's environment", validate(cfg, p, nullptr).c_str());
+    cfg.start = PlanStart::experienced_start;
     Integrator env;
     cfg.mean_reward = true;
     cfg.known_reward = true;
