@@ -113,8 +113,9 @@ struct DynaCurrentState {
 
 class Dyna {
 public:
-    // Setup. `table` is the agent's weight table (shared); `env` is needed for known_reward and
-    // perfect_model (it must be stateless, see learner::Environment) and may be null otherwise.
+    // Setup. `table` is the agent's weight table (shared); `env` is needed for known_reward,
+    // perfect_model and PlanStart::task_start (it must be stateless, see learner::Environment) and
+    // may be null otherwise.
     Dyna(const Problem& p, WeightTable& table, const DynaConfig& cfg, const Environment* env = nullptr);
     ~Dyna();
     Dyna(const Dyna&) = delete;

@@ -30,7 +30,8 @@ struct alignas(64) PlannerCounters {
 
 class Planner {
 public:
-    // Setup. env is needed for cfg.known_reward; owner (may be null) supplies the current state.
+    // Setup. env is needed for cfg.known_reward and PlanStart::task_start; owner (may be null)
+    // supplies the current state.
     Planner(const Problem& p, WeightTable& table, Model& model, const DynaConfig& cfg, const Environment* env,
             const Dyna* owner, uint64_t seed);
 
