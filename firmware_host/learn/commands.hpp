@@ -23,6 +23,7 @@ struct RunOptions {
     std::optional<double> alpha, gamma, lambda, epsilon;  // Table I overrides
     std::optional<double> q_init;                          // initial Q override (spread 0)
     bool quiet = false;
+    double progress_every_s = 60;  // a progress line within a run at most this often (0: every test trial)
 };
 
 struct RolloutOptions {

@@ -37,7 +37,11 @@ int main(int argc, char** argv) {
     run->add_option("--lambda", ro.lambda, "override Table I's lambda");
     run->add_option("--epsilon", ro.epsilon, "override Table I's epsilon");
     run->add_option("--q-init", ro.q_init, "override the task's initial Q(s,a) (a constant; docs/plants.md)");
-    run->add_flag("--quiet", ro.quiet, "no progress line per run");
+    run->add_flag("--quiet", ro.quiet, "no progress lines");
+    run->add_option("--progress-every", ro.progress_every_s,
+                    "within a run, a progress line (stderr) at most every this many seconds of wall time, "
+                    "at a test trial's end (0: every test trial)")
+        ->capture_default_str();
     for (const AlgoInfo* a : all_algos())
         if (a->add_options) a->add_options(*run);
 

@@ -1,5 +1,7 @@
-// `learn run`: independent runs per task on worker threads, a progress line per run, the final
-// table (mean and 95 % CI over runs), learning curves as CSV and the table as JSON.
+// `learn run`: independent runs per task on worker threads, a progress line per run (and every
+// --progress-every seconds within one), the final table (mean and 95 % CI over runs), learning
+// curves as CSV and the table as JSON. A run's curve reaches the CSV as soon as it and every run
+// before it have finished, so an interrupted batch keeps its finished runs, in the batch's order.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -104,6 +106,8 @@ int run_command(const RunOptions& o) {
     if (o.max_time_s && !(*o.max_time_s > 0.0 && std::isfinite(*o.max_time_s)))
         return bad("--max-time must be a positive number of seconds");
     if (o.threshold && !std::isfinite(*o.threshold)) return bad("--threshold must be finite");
+    if (!(o.progress_every_s >= 0.0 && std::isfinite(o.progress_every_s)))
+        return bad("--progress-every must be a number of seconds >= 0");
     auto in01 = [](const std::optional<double>& v) { return !v || (*v >= 0.0 && *v <= 1.0); };
     if (!in01(o.gamma)) return bad("--gamma must be in [0, 1]");
     if (!in01(o.lambda)) return bad("--lambda must be in [0, 1]");
@@ -169,9 +173,25 @@ int run_command(const RunOptions& o) {
         std::vector<RunOutcome> out(static_cast<std::size_t>(o.runs));
         std::atomic<int> next{0};
         std::atomic<int> done{0};
+        std::vector<char> finished(static_cast<std::size_t>(o.runs), 0);  // under print_mu
+        int csv_written = 0;                                               // runs [0, csv_written) are in the CSV
         const auto t0 = std::chrono::steady_clock::now();
         // Run i of this batch is run first_run + i of a batch from 1: its seed and its number.
         auto batch_index = [&](int i) { return o.first_run - 1 + i; };
+        // Called with print_mu held once run i has finished: append every finished run that has
+        // no unfinished run before it, so the file is the same whatever --jobs is.
+        auto write_finished_curves = [&](int i) {
+            finished[static_cast<std::size_t>(i)] = 1;
+            if (!csv) return;
+            for (; csv_written < o.runs && finished[static_cast<std::size_t>(csv_written)]; ++csv_written) {
+                const RunOutcome& ro = out[static_cast<std::size_t>(csv_written)];
+                if (!ro.error.empty()) continue;
+                for (const auto& pt : ro.result.curve)
+                    std::fprintf(csv, "%s,%s,%d,%.17g,%.17g\n", tp.task->name, o.algo.c_str(),
+                                 batch_index(csv_written) + 1, pt.sim_time_s, pt.test_return);
+            }
+            std::fflush(csv);
+        };
         auto worker = [&] {
             for (int i = next++; i < o.runs; i = next++) {
                 RunOutcome& ro = out[static_cast<std::size_t>(i)];
@@ -183,15 +203,29 @@ int run_command(const RunOptions& o) {
                     learner::ExperimentConfig cfg;
                     cfg.max_time_s = tp.max_time_s;
                     cfg.seed = seed;
-                    ro.result = learner::run_experiment(tp.problem, *tp.task->env, *agent, cfg);
+                    // A line every --progress-every seconds of wall time, at a test trial's end.
+                    auto last = std::chrono::steady_clock::now();
+                    int trials = 0;
+                    auto progress = [&](const learner::CurvePoint& pt) {
+                        ++trials;
+                        const auto now = std::chrono::steady_clock::now();
+                        if (o.quiet || std::chrono::duration<double>(now - last).count() < o.progress_every_s) return;
+                        last = now;
+                        std::lock_guard<std::mutex> lk(print_mu);
+                        std::fprintf(stderr, "[%s %s] run %d: %.0f of %.0f s simulated, %d trials, last test %.2f\n",
+                                     tp.task->name, o.algo.c_str(), index + 1, pt.sim_time_s, tp.max_time_s, trials,
+                                     pt.test_return);
+                    };
+                    ro.result = learner::run_experiment(tp.problem, *tp.task->env, *agent, cfg, progress);
                     ro.rise = learner::rise_time(ro.result.curve, tp.threshold);
                     ro.end = learner::end_performance(ro.result.curve);
                 } catch (const std::exception& e) {
                     ro.error = e.what();
                 }
                 const int k = ++done;
+                std::lock_guard<std::mutex> lk(print_mu);
+                write_finished_curves(i);
                 if (!o.quiet || !ro.error.empty()) {
-                    std::lock_guard<std::mutex> lk(print_mu);
                     if (!ro.error.empty())
                         std::fprintf(stderr, "[%s %s] run %d failed: %s\n", tp.task->name, o.algo.c_str(),
                                      index + 1, ro.error.c_str());
@@ -244,10 +278,6 @@ int run_command(const RunOptions& o) {
                 it->second.first += e.value;
                 it->second.second += 1;
             }
-            if (csv)
-                for (const auto& pt : ro.result.curve)
-                    std::fprintf(csv, "%s,%s,%d,%.17g,%.17g\n", tp.task->name, o.algo.c_str(), batch_index(i) + 1,
-                                 pt.sim_time_s, pt.test_return);
         }
         s.rise = learner::mean_ci95(rises);
         s.end = learner::mean_ci95(ends);

@@ -1,10 +1,13 @@
 // The learn program's `run` subcommand: --first-run gives a run the seed it has in a batch from 1,
-// so a table's row can be split, and bad values are named errors.
+// so a table's row can be split; a finished run's curve is in the CSV before the batch ends, in
+// the batch's order; progress lines come within a run; bad values are named errors.
 #include "tests/firmware_host/program_runner.hpp"
 
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -34,6 +37,11 @@ std::map<int, std::string> curves_by_run(const std::string& csv) {
         out[std::stoi(run)] += rest + "\n";
     }
     return out;
+}
+
+std::string file_text(const std::string& path) {
+    std::ifstream f(path);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
 // A short SARSA(lambda) batch (deterministic for a seed) with a small table.
@@ -89,4 +97,67 @@ TEST(LearnRunCli, a_bad_planning_start_is_a_named_error_that_lists_every_choice)
     CHECK_TEXT(r.out.find("--start must be 'experienced', 'current', 'random' or 'task' (got 'bogus')") !=
                    std::string::npos,
                r.out.c_str());
+}
+
+TEST(LearnRunCli, a_finished_run_is_in_the_csv_while_the_next_run_is_still_going) {
+    if (!have_program("learn")) return;
+    // Each run takes about half a second of CPU, so run 2 is still going when run 1's line is read.
+    const std::string csv = dir + "/two.csv";
+    FILE* p = popen((rtdyna::testing::program_command("learn") + " run --task pendulum --algo sarsa "
+                     "--max-time 6000 --seed 7 --table-bits 16 --runs 2 --jobs 1 --csv " + csv + " 2>&1")
+                        .c_str(),
+                    "r");
+    CHECK(p != nullptr);
+    std::string during;
+    char line[512];
+    while (fgets(line, sizeof line, p))
+        if (std::string(line).find("run 1 (1/2 done)") != std::string::npos) {
+            during = file_text(csv);
+            break;
+        }
+    while (fgets(line, sizeof line, p)) {
+    }
+    CHECK_EQUAL(0, pclose(p));
+    // By run 1's line the CSV held the header and run 1's whole curve: the end file's text up to
+    // run 2. (Had the CSV been written only at the end, it would have been empty while run 2 ran.)
+    const std::string at_end = file_text(csv);
+    const std::size_t run2 = at_end.find("pendulum,sarsa,2,");
+    CHECK(run2 != std::string::npos);
+    CHECK(at_end.find("pendulum,sarsa,1,") < run2);
+    CHECK_TEXT(during.compare(0, run2, at_end, 0, run2) == 0 && during.size() >= run2, during.c_str());
+}
+
+TEST(LearnRunCli, the_csv_is_the_same_whatever_the_number_of_jobs) {
+    if (!have_program("learn")) return;
+    CHECK_EQUAL(0, run_program("learn", sarsa_batch(dir + "/one.csv", "--runs 4 --jobs 1")).status);
+    CHECK_EQUAL(0, run_program("learn", sarsa_batch(dir + "/four.csv", "--runs 4 --jobs 4")).status);
+    const std::string one = file_text(dir + "/one.csv"), four = file_text(dir + "/four.csv");
+    CHECK(one.find("pendulum,sarsa,4,") != std::string::npos);
+    STRCMP_EQUAL(one.c_str(), four.c_str());
+}
+
+TEST(LearnRunCli, progress_every_zero_gives_a_line_per_test_trial_and_quiet_gives_none) {
+    if (!have_program("learn")) return;
+    const std::string base = "run --task pendulum --algo sarsa --max-time 60 --seed 7 --table-bits 16 --runs 1 "
+                             "--progress-every 0 --csv " + dir + "/p.csv";
+    const auto r = run_program("learn", base);
+    CHECK_EQUAL_TEXT(0, r.status, r.out.c_str());
+    const auto curves = curves_by_run(dir + "/p.csv");
+    const long trials = std::count(curves.at(1).begin(), curves.at(1).end(), '\n');
+    CHECK(trials > 1);
+    std::size_t lines = 0;
+    for (std::size_t at = r.out.find("run 1: "); at != std::string::npos; at = r.out.find("run 1: ", at + 1)) ++lines;
+    LONGS_EQUAL(trials, lines);
+    CHECK_TEXT(r.out.find("of 60 s simulated, 1 trials, last test ") != std::string::npos, r.out.c_str());
+    const auto q = run_program("learn", base + " --quiet");
+    CHECK_EQUAL(0, q.status);
+    CHECK_TEXT(q.out.find("run 1: ") == std::string::npos, q.out.c_str());
+}
+
+TEST(LearnRunCli, a_negative_progress_interval_is_a_named_error) {
+    if (!have_program("learn")) return;
+    const auto r = run_program("learn", sarsa_batch(dir + "/neg.csv", "--runs 1 --progress-every -1"));
+    CHECK(r.status != 0);
+    CHECK_TEXT(r.out.find("--progress-every must be a number of seconds >= 0") != std::string::npos, r.out.c_str());
+    CHECK(access((dir + "/neg.csv").c_str(), F_OK) != 0);
 }
