@@ -60,7 +60,7 @@ RunResult run_experiment(const Problem& p, const Environment& env, Agent& agent,
                          const std::function<void(const CurvePoint&)>& on_test) {
     const auto t0 = std::chrono::steady_clock::now();
     RunResult out;
-    rt::Rng env_rng(cfg.seed);
+    TrialStarts starts(env, cfg.seed);
     rt::Rng agent_rng(cfg.seed ^ 0xA5A5A5A55A5A5A5Aull);
     TickInfo tick;
     const double trial_s = steps_per_trial(p) * p.control_step_s;
@@ -70,10 +70,10 @@ RunResult run_experiment(const Problem& p, const Environment& env, Agent& agent,
     agent.start();
     while (tick.sim_time_s + 1e-9 < cfg.max_time_s) {
         // Learning trial.
-        run_episode(p, env, agent, env.start(env_rng), false, agent_rng, tick);
+        run_episode(p, env, agent, starts.next(), false, agent_rng, tick);
         ++out.learning_trials;
         // Test trial (epsilon = 0, no learning), from the same start distribution.
-        const double ret = run_episode(p, env, agent, env.start(env_rng), true, agent_rng, tick);
+        const double ret = run_episode(p, env, agent, starts.next(), true, agent_rng, tick);
         const CurvePoint pt{tick.sim_time_s, ret};
         out.curve.push_back(pt);
         if (on_test) on_test(pt);

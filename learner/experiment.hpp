@@ -13,6 +13,7 @@
 
 #include "learner/agent.hpp"
 #include "learner/problem.hpp"
+#include "rt/rng.hpp"
 
 namespace rtdyna::learner {
 
@@ -40,6 +41,20 @@ struct RunResult {
 
 // One seed per run, independent of how runs are spread over threads.
 uint64_t run_seed(uint64_t base_seed, int run_index) noexcept;
+
+// The start states of a run's trials, in the order run_experiment draws them: learning trial 1,
+// test trial 1, learning trial 2, ... from the environment's own generator, seeded with the run
+// seed. Nothing else draws from that generator, so `learn starts` can list a run's start states
+// without running it.
+class TrialStarts {
+public:
+    TrialStarts(const Environment& env, uint64_t seed) noexcept : env_(&env), rng_(seed) {}
+    StateVec next() noexcept { return env_->start(rng_); }
+
+private:
+    const Environment* env_;
+    rt::Rng rng_;
+};
 
 // Number of control steps in one trial: round(trial_s / control_step_s), at least 1.
 int steps_per_trial(const Problem& p) noexcept;

@@ -51,12 +51,24 @@ struct ModelErrorOptions {
     uint64_t seed = 1;
 };
 
+// The start states of a run's trials (learn starts): test trials with their distance to the
+// nearest earlier learning start.
+inline constexpr int kMaxStartsTrials = 20000;  // the distances cost trials^2 / 2
+struct StartsOptions {
+    std::string task;
+    uint64_t seed = 1;
+    int first_run = 1;
+    int runs = 1;
+    int trials = 100;  // learning trials (each followed by its test trial)
+};
+
 // Exit status: 0 ok, 2 bad arguments (one line on stderr), 1 a run failed.
 int run_command(const RunOptions& o);
 int rollout_command(const RolloutOptions& o);
 int list_command();
 int hashstats_command(const HashStatsOptions& o);
 int model_error_command(const ModelErrorOptions& o);
+int starts_command(const StartsOptions& o);
 
 // Parses "a,b,c" into numbers; false (and a message naming the bad item) on any error.
 bool parse_doubles(const std::string& text, std::vector<double>& out, std::string& err);

@@ -75,6 +75,17 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     merr->add_option("--seed", me.seed, "seed")->capture_default_str();
 
+    StartsOptions so;
+    CLI::App* starts = app.add_subcommand(
+        "starts", "a run's trial start states as CSV (learning and test alternately, as learn run draws them), "
+                  "each test start with its distance to the nearest earlier learning start");
+    starts->add_option("--task", so.task, "task name")->required();
+    starts->add_option("--seed", so.seed, "base seed, as learn run's")->capture_default_str();
+    starts->add_option("--first-run", so.first_run, "number of the first run, as learn run's")->capture_default_str();
+    starts->add_option("--runs", so.runs, "runs")->capture_default_str();
+    starts->add_option("--trials", so.trials, "learning trials per run (each followed by its test trial)")
+        ->capture_default_str();
+
     CLI::App* list = app.add_subcommand("list", "list tasks and algorithms");
 
     try {
@@ -94,5 +105,6 @@ int main(int argc, char** argv) {
     if (list->parsed()) return list_command();
     if (hash->parsed()) return hashstats_command(hs);
     if (merr->parsed()) return model_error_command(me);
+    if (starts->parsed()) return starts_command(so);
     return 2;
 }

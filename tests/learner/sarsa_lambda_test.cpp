@@ -35,6 +35,28 @@ void learn_chain(SarsaLambda& agent, const Environment& env, int episodes, Rng& 
     }
 }
 
+// Records every start state the agent is given, in order.
+class StartRecorder final : public ExperienceSink {
+public:
+    void on_start_state(const StateVec& s0, bool test) noexcept override { starts.push_back({s0[0], test}); }
+    void on_transition(const Transition&, bool) noexcept override {}
+    std::vector<std::pair<double, bool>> starts;
+};
+
+// The chain, started at a random position.
+class RandomStartChain final : public Environment {
+public:
+    explicit RandomStartChain(int n) : chain_(n), n_(n) {}
+    StateVec start(Rng& rng) const noexcept override { return {std::floor(rng.uniform(0.0, double(n_)))}; }
+    Step step(const StateVec& s, int a) const noexcept override { return chain_.step(s, a); }
+    double reward(const StateVec& s, int a, const StateVec& n) const noexcept override { return chain_.reward(s, a, n); }
+    bool terminal(const StateVec& s) const noexcept override { return chain_.terminal(s); }
+
+private:
+    chain::Env chain_;
+    int n_;
+};
+
 class CountingSink final : public ExperienceSink {
 public:
     void on_start_state(const StateVec&, bool) noexcept override { ++starts; }
@@ -395,4 +417,27 @@ TEST(Experiment, is_deterministic_for_a_seed_and_learns_the_chain) {
     // Test trials do not count as learning time: times strictly increase by a learning trial.
     for (std::size_t i = 1; i < a.curve.size(); ++i) CHECK(a.curve[i].sim_time_s > a.curve[i - 1].sim_time_s);
     CHECK(run_seed(1, 0) != run_seed(1, 1));
+}
+
+TEST(Experiment, draws_the_start_states_that_trial_starts_lists_learning_and_test_alternately) {
+    const Problem p = chain::problem(8);
+    const RandomStartChain env(8);
+    WeightTable w(1 << 14);
+    QFunction q(p, w);
+    SarsaLambda agent(q, SarsaConfig::from(p));
+    StartRecorder rec;
+    agent.set_experience_sink(&rec);
+    ExperimentConfig cfg;
+    cfg.max_time_s = 400;
+    cfg.seed = run_seed(3, 1);
+    const RunResult r = run_experiment(p, env, agent, cfg);
+    LONGS_EQUAL(2 * r.learning_trials, rec.starts.size());
+    TrialStarts starts(env, cfg.seed);
+    int distinct = 0;
+    for (std::size_t i = 0; i < rec.starts.size(); ++i) {
+        CHECK_EQUAL(i % 2 == 1, rec.starts[i].second);  // learning, then test
+        DOUBLES_EQUAL(starts.next()[0], rec.starts[i].first, 0.0);
+        if (i > 0 && rec.starts[i].first != rec.starts[i - 1].first) ++distinct;
+    }
+    CHECK(distinct > 5);  // the starts do vary, so the match is not trivial
 }
