@@ -70,6 +70,9 @@ int hashstats_command(const HashStatsOptions& o);
 int model_error_command(const ModelErrorOptions& o);
 int starts_command(const StartsOptions& o);
 
+// "pendulum, twolink, ...": every task's name, for an unknown-task error.
+std::string known_task_names();
+
 // Parses "a,b,c" into numbers; false (and a message naming the bad item) on any error.
 bool parse_doubles(const std::string& text, std::vector<double>& out, std::string& err);
 bool parse_ints(const std::string& text, std::vector<long>& out, std::string& err);

@@ -41,6 +41,12 @@ bool parse_list(const std::string& text, std::vector<T>& out, std::string& err, 
 }
 }  // namespace
 
+std::string known_task_names() {
+    std::string known;
+    for (const TaskEntry& e : all_tasks()) known += (known.empty() ? "" : ", ") + std::string(e.name);
+    return known;
+}
+
 bool parse_doubles(const std::string& text, std::vector<double>& out, std::string& err) {
     return parse_list(text, out, err, [](const std::string& s, double& v) {
         if (s.empty()) return false;
@@ -63,11 +69,7 @@ bool parse_ints(const std::string& text, std::vector<long>& out, std::string& er
 
 int rollout_command(const RolloutOptions& o) {
     const TaskEntry* t = find_task(o.task);
-    if (!t) {
-        std::string known;
-        for (const TaskEntry& e : all_tasks()) known += (known.empty() ? "" : ", ") + std::string(e.name);
-        return bad("unknown task '" + o.task + "' (known: " + known + ")");
-    }
+    if (!t) return bad("unknown task '" + o.task + "' (known: " + known_task_names() + ")");
     const learner::Problem& p = t->problem;
     std::vector<double> s;
     std::vector<long> acts;

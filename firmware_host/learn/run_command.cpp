@@ -128,11 +128,7 @@ int run_command(const RunOptions& o) {
     for (const std::string& n : names) {
         TaskPlan tp;
         tp.task = find_task(n);
-        if (!tp.task) {
-            std::string known;
-            for (const TaskEntry& e : all_tasks()) known += (known.empty() ? "" : ", ") + std::string(e.name);
-            return bad("unknown task '" + n + "' (known: " + known + ")");
-        }
+        if (!tp.task) return bad("unknown task '" + n + "' (known: " + known_task_names() + ")");
         tp.problem = tp.task->problem;
         if (o.alpha) tp.problem.alpha = *o.alpha;
         if (o.gamma) tp.problem.gamma = *o.gamma;

@@ -40,11 +40,7 @@ double distance(const learner::Problem& p, const learner::StateVec& a, const lea
 
 int starts_command(const StartsOptions& o) {
     const TaskEntry* t = find_task(o.task);
-    if (!t) {
-        std::string known;
-        for (const TaskEntry& e : all_tasks()) known += (known.empty() ? "" : ", ") + std::string(e.name);
-        return bad("unknown task '" + o.task + "' (known: " + known + ")");
-    }
+    if (!t) return bad("unknown task '" + o.task + "' (known: " + known_task_names() + ")");
     if (o.runs < 1) return bad("--runs must be >= 1 (got " + std::to_string(o.runs) + ")");
     if (o.first_run < 1 || o.first_run > std::numeric_limits<int>::max() - o.runs)
         return bad("--first-run must be >= 1 and leave room for --runs (got " + std::to_string(o.first_run) + ")");
