@@ -41,12 +41,6 @@ bool parse_list(const std::string& text, std::vector<T>& out, std::string& err, 
 }
 }  // namespace
 
-std::string known_task_names() {
-    std::string known;
-    for (const TaskEntry& e : all_tasks()) known += (known.empty() ? "" : ", ") + std::string(e.name);
-    return known;
-}
-
 bool parse_doubles(const std::string& text, std::vector<double>& out, std::string& err) {
     return parse_list(text, out, err, [](const std::string& s, double& v) {
         if (s.empty()) return false;

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
-#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -36,6 +35,7 @@ struct RunOutcome {
     std::optional<double> rise;
     std::optional<double> end;
     std::string error;  // non-empty: the run failed
+    bool finished = false;  // under print_mu
 };
 
 struct TaskPlan {
@@ -98,8 +98,7 @@ int run_command(const RunOptions& o) {
         return bad("unknown algorithm '" + o.algo + "' (known: " + names + ")");
     }
     if (o.runs < 1) return bad("--runs must be >= 1 (got " + std::to_string(o.runs) + ")");
-    if (o.first_run < 1 || o.first_run > std::numeric_limits<int>::max() - o.runs)
-        return bad("--first-run must be >= 1 and leave room for --runs (got " + std::to_string(o.first_run) + ")");
+    if (const std::string err = check_first_run(o.first_run, o.runs); !err.empty()) return bad(err);
     if (o.jobs < 1) return bad("--jobs must be >= 1 (got " + std::to_string(o.jobs) + ")");
     if (o.table_bits < 10 || o.table_bits > 30)
         return bad("--table-bits must be in [10, 30] (got " + std::to_string(o.table_bits) + ")");
@@ -169,7 +168,6 @@ int run_command(const RunOptions& o) {
         std::vector<RunOutcome> out(static_cast<std::size_t>(o.runs));
         std::atomic<int> next{0};
         std::atomic<int> done{0};
-        std::vector<char> finished(static_cast<std::size_t>(o.runs), 0);  // under print_mu
         int csv_written = 0;                                               // runs [0, csv_written) are in the CSV
         const auto t0 = std::chrono::steady_clock::now();
         // Run i of this batch is run first_run + i of a batch from 1: its seed and its number.
@@ -177,9 +175,9 @@ int run_command(const RunOptions& o) {
         // Called with print_mu held once run i has finished: append every finished run that has
         // no unfinished run before it, so the file is the same whatever --jobs is.
         auto write_finished_curves = [&](int i) {
-            finished[static_cast<std::size_t>(i)] = 1;
+            out[static_cast<std::size_t>(i)].finished = true;
             if (!csv) return;
-            for (; csv_written < o.runs && finished[static_cast<std::size_t>(csv_written)]; ++csv_written) {
+            for (; csv_written < o.runs && out[static_cast<std::size_t>(csv_written)].finished; ++csv_written) {
                 const RunOutcome& ro = out[static_cast<std::size_t>(csv_written)];
                 if (!ro.error.empty()) continue;
                 for (const auto& pt : ro.result.curve)

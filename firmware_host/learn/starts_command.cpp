@@ -11,6 +11,7 @@
 #include "firmware_host/common/task_registry.hpp"
 #include "firmware_host/learn/commands.hpp"
 #include "learner/experiment.hpp"
+#include "learner/transition_store.hpp"
 
 namespace rtdyna::fw::learn {
 
@@ -21,16 +22,11 @@ int bad(const std::string& msg) {
     return 2;
 }
 
-// Euclidean in the task's units; a periodic dimension's difference the shorter way round.
+// Euclidean in the task's units; a periodic dimension (an angle) the shorter way round.
 double distance(const learner::Problem& p, const learner::StateVec& a, const learner::StateVec& b) {
     double sum = 0.0;
     for (int i = 0; i < p.state_dim; ++i) {
-        double d = std::fabs(a[i] - b[i]);
-        if (p.periodic[i]) {
-            const double period = p.state_hi[i] - p.state_lo[i];
-            d = std::fmod(d, period);
-            d = std::fmin(d, period - d);
-        }
+        const double d = p.periodic[i] ? learner::wrap_angle(a[i] - b[i]) : a[i] - b[i];
         sum += d * d;
     }
     return std::sqrt(sum);
@@ -42,8 +38,7 @@ int starts_command(const StartsOptions& o) {
     const TaskEntry* t = find_task(o.task);
     if (!t) return bad("unknown task '" + o.task + "' (known: " + known_task_names() + ")");
     if (o.runs < 1) return bad("--runs must be >= 1 (got " + std::to_string(o.runs) + ")");
-    if (o.first_run < 1 || o.first_run > std::numeric_limits<int>::max() - o.runs)
-        return bad("--first-run must be >= 1 and leave room for --runs (got " + std::to_string(o.first_run) + ")");
+    if (const std::string err = check_first_run(o.first_run, o.runs); !err.empty()) return bad(err);
     if (o.trials < 1 || o.trials > kMaxStartsTrials)
         return bad("--trials must be in [1, " + std::to_string(kMaxStartsTrials) + "] (got " +
                    std::to_string(o.trials) + ")");
