@@ -99,6 +99,7 @@ SUITE_DEPS_rt      := rt
 SUITE_DEPS_hal     := hal rt
 SUITE_DEPS_learner := learner rt
 SUITE_DEPS_boards  := boards hal rt
+SUITE_DEPS_toolchain := rt
 suite_libs = $(if $(SUITE_DEPS_$(1)),$(foreach d,$(SUITE_DEPS_$(1)),$(if $(call lib_srcs,$(d)),$(call lib_file,$(d)))),$(LINK_LIBS))
 define SUITE_RULE
 $(BUILD)/tests/test_$(1): $(patsubst %.cpp,$(BUILD)/obj/%.o,$(wildcard tests/$(1)/*.cpp) tests/main.cpp) $(INTERPOSER_OBJ) $(call suite_libs,$(1))
@@ -108,10 +109,11 @@ $(BUILD)/tests/test_$(1): $(patsubst %.cpp,$(BUILD)/obj/%.o,$(wildcard tests/$(1
 endef
 $(foreach s,$(SUITES),$(eval $(call SUITE_RULE,$(s))))
 
+# The suites of toolchain/ scripts run them from the source tree, wherever the build folder is.
 $(BUILD)/obj/tests/%.o: tests/%.cpp
 	@mkdir -p $(@D)
 	@echo "  CXX     $<"
-	$(Q)$(CXX) $(CPPFLAGS) $(CPPUTEST_CFLAGS) $(CXXFLAGS) -c -o $@ $<
+	$(Q)$(CXX) $(CPPFLAGS) -DRTDYNA_SOURCE_ROOT='"$(CURDIR)"' $(CPPUTEST_CFLAGS) $(CXXFLAGS) -c -o $@ $<
 
 $(BUILD)/obj/%.o: %.cpp
 	@mkdir -p $(@D)

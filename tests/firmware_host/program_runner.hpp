@@ -33,15 +33,19 @@ struct ProgramRun {
     int status = -1;  // the exit code, or -1 if it did not exit
     std::string out;  // stdout and stderr together
 };
-inline ProgramRun run_program(const std::string& name, const std::string& args) {
+// A shell command line, its stdout and stderr together.
+inline ProgramRun run_command(const std::string& command) {
     ProgramRun r;
-    FILE* p = popen((program_command(name) + " " + args + " 2>&1").c_str(), "r");
+    FILE* p = popen((command + " 2>&1").c_str(), "r");
     if (!p) return r;
     char line[512];
     while (fgets(line, sizeof line, p)) r.out += line;
     const int st = pclose(p);
     r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     return r;
+}
+inline ProgramRun run_program(const std::string& name, const std::string& args) {
+    return run_command(program_command(name) + " " + args);
 }
 
 }  // namespace rtdyna::testing
