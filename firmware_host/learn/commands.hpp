@@ -73,9 +73,9 @@ int starts_command(const StartsOptions& o);
 // "pendulum, twolink, ...": every task's name, for an unknown-task error.
 std::string known_task_names();
 
-// The --first-run / --runs rule of learn run and learn starts: "" if the range is good, else the
+// The --runs / --first-run rule of learn run and learn starts: "" if the range is good, else the
 // error message.
-std::string check_first_run(int first_run, int runs);
+std::string check_run_range(int first_run, int runs);
 
 // Parses "a,b,c" into numbers; false (and a message naming the bad item) on any error.
 bool parse_doubles(const std::string& text, std::vector<double>& out, std::string& err);

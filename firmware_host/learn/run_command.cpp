@@ -97,8 +97,7 @@ int run_command(const RunOptions& o) {
         for (const AlgoInfo* a : all_algos()) names += (names.empty() ? "" : ", ") + a->name;
         return bad("unknown algorithm '" + o.algo + "' (known: " + names + ")");
     }
-    if (o.runs < 1) return bad("--runs must be >= 1 (got " + std::to_string(o.runs) + ")");
-    if (const std::string err = check_first_run(o.first_run, o.runs); !err.empty()) return bad(err);
+    if (const std::string err = check_run_range(o.first_run, o.runs); !err.empty()) return bad(err);
     if (o.jobs < 1) return bad("--jobs must be >= 1 (got " + std::to_string(o.jobs) + ")");
     if (o.table_bits < 10 || o.table_bits > 30)
         return bad("--table-bits must be in [10, 30] (got " + std::to_string(o.table_bits) + ")");

@@ -37,8 +37,7 @@ double distance(const learner::Problem& p, const learner::StateVec& a, const lea
 int starts_command(const StartsOptions& o) {
     const TaskEntry* t = find_task(o.task);
     if (!t) return bad("unknown task '" + o.task + "' (known: " + known_task_names() + ")");
-    if (o.runs < 1) return bad("--runs must be >= 1 (got " + std::to_string(o.runs) + ")");
-    if (const std::string err = check_first_run(o.first_run, o.runs); !err.empty()) return bad(err);
+    if (const std::string err = check_run_range(o.first_run, o.runs); !err.empty()) return bad(err);
     if (o.trials < 1 || o.trials > kMaxStartsTrials)
         return bad("--trials must be in [1, " + std::to_string(kMaxStartsTrials) + "] (got " +
                    std::to_string(o.trials) + ")");
