@@ -338,13 +338,13 @@ struct Lwr {
             const double sd = std::sqrt(f.var(j));
             out.s_sd[j] = sd;
             double v = s[j] + f.mean(j);
-            if (draws_state_and_reward(mode)) v += sd * rng.normal();
+            if (draws_state(mode)) v += sd * rng.normal();
             out.s_next[j] = sp.periodic[j] ? wrap_angle(v) : v;
         }
         for (int j = S; j < kMaxStateDim; ++j) { out.s_next[j] = 0; out.s_sd[j] = 0; }
         out.r_sd = std::sqrt(f.var(S));
         out.r_mean = f.mean(S);
-        out.r = out.r_mean + (draws_state_and_reward(mode) ? out.r_sd * rng.normal() : 0.0);
+        out.r = out.r_mean + (draws_reward(mode) ? out.r_sd * rng.normal() : 0.0);
         const double pt = f.mean(S + 1) < 0 ? 0.0 : (f.mean(S + 1) > 1 ? 1.0 : f.mean(S + 1));
         out.terminal_p = pt;
         out.terminal = draws_termination(mode) ? (rng.uniform() < pt) : (pt >= 0.5);

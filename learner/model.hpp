@@ -21,9 +21,12 @@ namespace rtdyna::learner {
 // their means, termination when its mean is >= 0.5. MeanDrawnTermination: s' and r at their
 // means, termination still drawn from its Bernoulli: the other reading of Section VI-C's "taking
 // only the mean", since Section III-D draws termination from its mean alone in either case.
-enum class Readout : uint8_t { stochastic, mean, mean_drawn_termination };
-// What a readout draws: every model reads its fit out through these two.
-constexpr bool draws_state_and_reward(Readout r) noexcept { return r == Readout::stochastic; }
+// MeanState: the stochastic readout but for s' at its mean, a diagnostic of what the draw of the
+// next state does for the planning; its counterpart, r at its mean, is DynaConfig::mean_reward.
+enum class Readout : uint8_t { stochastic, mean, mean_drawn_termination, mean_state };
+// What a readout draws: every model reads its fit out through these three.
+constexpr bool draws_state(Readout r) noexcept { return r == Readout::stochastic; }
+constexpr bool draws_reward(Readout r) noexcept { return r == Readout::stochastic || r == Readout::mean_state; }
 constexpr bool draws_termination(Readout r) noexcept { return r != Readout::mean; }
 
 // Why a prediction failed (never a NaN in the output): named results for the planner.

@@ -45,16 +45,15 @@ public:
         gp_.predict(q, mean, &var);
         const double sd = std::sqrt(var + gp_.config().noise_var);
         if (!std::isfinite(sd)) return PredictStatus::non_finite;
-        const bool draw = draws_state_and_reward(readout);
         for (int j = 0; j < sp.state_dim; ++j) {
-            double v = s[j] + mean[j] + (draw ? sd * rng.normal() : 0.0);
+            double v = s[j] + mean[j] + (draws_state(readout) ? sd * rng.normal() : 0.0);
             if (sp.periodic[j]) v = wrap_angle(v);
             out.s_next[j] = v;
             out.s_sd[j] = sd;
             if (!std::isfinite(v)) return PredictStatus::non_finite;
         }
         out.r_mean = mean[sp.state_dim];
-        out.r = out.r_mean + (draw ? sd * rng.normal() : 0.0);
+        out.r = out.r_mean + (draws_reward(readout) ? sd * rng.normal() : 0.0);
         out.r_sd = sd;
         const double pt = mean[sp.state_dim + 1];
         out.terminal_p = pt;

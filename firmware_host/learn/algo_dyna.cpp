@@ -115,7 +115,8 @@ std::string choose(const char* flag, const std::string& text, const Choice<E> (&
 }
 constexpr Choice<Readout> kReadouts[] = {{"stochastic", Readout::stochastic},
                                          {"mean", Readout::mean},
-                                         {"mean-drawn-termination", Readout::mean_drawn_termination}};
+                                         {"mean-drawn-termination", Readout::mean_drawn_termination},
+                                         {"mean-state", Readout::mean_state}};
 constexpr Choice<PlanStart> kStarts[] = {{"experienced", PlanStart::experienced_start},
                                          {"current", PlanStart::current_state},
                                          {"random", PlanStart::random_experienced},
@@ -309,7 +310,8 @@ void add_options(CLI::App& run) {
         run.add_option("--threads", opts.threads, "dyna: planning threads P")->group(g)->capture_default_str();
     run.add_option("--readout", opts.readout,
                    "dyna: LWR readout, stochastic|mean|mean-drawn-termination (s' and r at their means, "
-                   "termination drawn from its mean)")
+                   "termination drawn from its mean), or mean-state (stochastic but for s' at its mean; a "
+                   "diagnostic, the counterpart of --mean-reward)")
         ->group(g)
         ->capture_default_str();
     run.add_option("--start", opts.start,

@@ -134,6 +134,28 @@ TEST(Lwr, stochastic_readout_scatters_around_the_mean_with_the_predicted_spread)
     DOUBLES_EQUAL(mean.s_sd[0], std::sqrt(sum2 / n), 0.1 * mean.s_sd[0]);
 }
 
+TEST(Lwr, the_mean_state_readout_draws_the_reward_but_not_the_next_state) {
+    auto m = filled_model(5000, 0.05, 0.0f, 6);
+    auto rd = m->make_reader();
+    rd->refresh();
+    Rng rng(10);
+    const StateVec s{0.2, -0.3};
+    Prediction mean;
+    CHECK(rd->predict(s, 1, Readout::mean, rng, mean) == PredictStatus::ok);
+    CHECK(mean.r_sd > 0.01 && mean.s_sd[0] > 0.01);
+    double sum2 = 0;
+    const int n = 1000;
+    for (int i = 0; i < n; ++i) {
+        Prediction p;
+        CHECK(rd->predict(s, 1, Readout::mean_state, rng, p) == PredictStatus::ok);
+        DOUBLES_EQUAL(mean.s_next[0], p.s_next[0], 0.0);
+        DOUBLES_EQUAL(mean.s_next[1], p.s_next[1], 0.0);
+        DOUBLES_EQUAL(mean.r_mean, p.r_mean, 0.0);
+        sum2 += (p.r - mean.r) * (p.r - mean.r);
+    }
+    DOUBLES_EQUAL(mean.r_sd, std::sqrt(sum2 / n), 0.1 * mean.r_sd);
+}
+
 namespace {
 // 4000 published transitions s' = s on [-1, 1], each terminal with probability p, and a reader.
 struct RandomlyEndingModel {
