@@ -114,46 +114,50 @@ TEST(Lwr, on_noisy_data_the_variance_estimate_is_close_to_the_noise_variance) {
     DOUBLES_EQUAL(sigma * sigma, sum_rvar / n, 0.25 * sigma * sigma);
 }
 
-TEST(Lwr, stochastic_readout_scatters_around_the_mean_with_the_predicted_spread) {
-    auto m = filled_model(5000, 0.05, 0.0f, 6);
-    auto rd = m->make_reader();
-    rd->refresh();
-    Rng rng(7);
+namespace {
+// A model of noisy transitions, a reader on it, and the mean readout at s for action 1: what the
+// drawing readouts are compared with.
+struct NoisyModelAt {
+    Rng rng;
     const StateVec s{0.2, -0.3};
+    std::unique_ptr<Model> model = filled_model(5000, 0.05, 0.0f, 6);
+    std::unique_ptr<ModelReader> rd = model->make_reader();
     Prediction mean;
-    CHECK(rd->predict(s, 1, Readout::mean, rng, mean) == PredictStatus::ok);
+    explicit NoisyModelAt(uint64_t seed) : rng(seed) {
+        rd->refresh();
+        CHECK(rd->predict(s, 1, Readout::mean, rng, mean) == PredictStatus::ok);
+    }
+};
+}  // namespace
+
+TEST(Lwr, stochastic_readout_scatters_around_the_mean_with_the_predicted_spread) {
+    NoisyModelAt m(7);
     double sum = 0, sum2 = 0;
     const int n = 4000;
     for (int i = 0; i < n; ++i) {
         Prediction p;
-        CHECK(rd->predict(s, 1, Readout::stochastic, rng, p) == PredictStatus::ok);
+        CHECK(m.rd->predict(m.s, 1, Readout::stochastic, m.rng, p) == PredictStatus::ok);
         sum += p.s_next[0];
-        sum2 += (p.s_next[0] - mean.s_next[0]) * (p.s_next[0] - mean.s_next[0]);
+        sum2 += (p.s_next[0] - m.mean.s_next[0]) * (p.s_next[0] - m.mean.s_next[0]);
     }
-    DOUBLES_EQUAL(mean.s_next[0], sum / n, 4 * mean.s_sd[0] / std::sqrt(n));
-    DOUBLES_EQUAL(mean.s_sd[0], std::sqrt(sum2 / n), 0.1 * mean.s_sd[0]);
+    DOUBLES_EQUAL(m.mean.s_next[0], sum / n, 4 * m.mean.s_sd[0] / std::sqrt(n));
+    DOUBLES_EQUAL(m.mean.s_sd[0], std::sqrt(sum2 / n), 0.1 * m.mean.s_sd[0]);
 }
 
 TEST(Lwr, the_mean_state_readout_draws_the_reward_but_not_the_next_state) {
-    auto m = filled_model(5000, 0.05, 0.0f, 6);
-    auto rd = m->make_reader();
-    rd->refresh();
-    Rng rng(10);
-    const StateVec s{0.2, -0.3};
-    Prediction mean;
-    CHECK(rd->predict(s, 1, Readout::mean, rng, mean) == PredictStatus::ok);
-    CHECK(mean.r_sd > 0.01 && mean.s_sd[0] > 0.01);
+    NoisyModelAt m(10);
+    CHECK(m.mean.r_sd > 0.01 && m.mean.s_sd[0] > 0.01);
     double sum2 = 0;
     const int n = 1000;
     for (int i = 0; i < n; ++i) {
         Prediction p;
-        CHECK(rd->predict(s, 1, Readout::mean_state, rng, p) == PredictStatus::ok);
-        DOUBLES_EQUAL(mean.s_next[0], p.s_next[0], 0.0);
-        DOUBLES_EQUAL(mean.s_next[1], p.s_next[1], 0.0);
-        DOUBLES_EQUAL(mean.r_mean, p.r_mean, 0.0);
-        sum2 += (p.r - mean.r) * (p.r - mean.r);
+        CHECK(m.rd->predict(m.s, 1, Readout::mean_state, m.rng, p) == PredictStatus::ok);
+        DOUBLES_EQUAL(m.mean.s_next[0], p.s_next[0], 0.0);
+        DOUBLES_EQUAL(m.mean.s_next[1], p.s_next[1], 0.0);
+        DOUBLES_EQUAL(m.mean.r_mean, p.r_mean, 0.0);
+        sum2 += (p.r - m.mean.r) * (p.r - m.mean.r);
     }
-    DOUBLES_EQUAL(mean.r_sd, std::sqrt(sum2 / n), 0.1 * mean.r_sd);
+    DOUBLES_EQUAL(m.mean.r_sd, std::sqrt(sum2 / n), 0.1 * m.mean.r_sd);
 }
 
 namespace {
