@@ -274,6 +274,7 @@ DynaStats Dyna::stats() const noexcept {
     for (const auto& p : planners_) add(p->counters());
     if (inline_planner_) add(inline_planner_->counters());
     s.model_size = model_->size();
+    s.start_states = model_->start_count();
     s.model_published = model_->published_size();
     s.rebuilds = model_->rebuilds();
     s.ring_drops = ring_drops_.load(std::memory_order_relaxed);

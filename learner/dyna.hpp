@@ -70,8 +70,9 @@ struct DynaConfig {
     double epsilon = -1;                      // planning ε; < 0: the problem's ε
     // Test trials (DynaAgent): by default the planners stop while one runs. With this set they go
     // on (K per test step in lockstep), as rtdyna's free-running planners do on a rig; the paper
-    // does not say which it did. Test trials still feed the model nothing.
+    // does not say which it did.
     bool plan_in_test_trials = false;
+    TestTrialData test_trial_data = TestTrialData::none;  // what test trials feed the model
     // Steps after which a planning episode is cut (a time-out, bootstrapped). 0: the task's trial
     // length. Section IV-B bounds a trajectory only by σ; a cap is still needed, since a model can
     // stay reliable forever (a pendulum at rest).
@@ -96,6 +97,7 @@ struct DynaStats {
     uint64_t timeouts = 0;          // ended at the trial length
     uint64_t out_of_range = 0;      // predictions outside a non-periodic dimension's range (kept)
     uint64_t model_size = 0;        // transitions stored
+    uint64_t start_states = 0;      // experienced start states stored (planning starts)
     uint64_t model_published = 0;   // transitions the planners see
     uint64_t rebuilds = 0;          // kd-trees published
     uint64_t ring_drops = 0;        // pushes refused because the ring was full

@@ -4,7 +4,8 @@
 // agent's ExperienceSink; tick() is where lockstep waits for its K planning steps and
 // single-threaded DYNA plans inline. Test trials (ε = 0, no learning) feed no data to the model
 // and get no planning, so that only learning time buys model updates, unless
-// DynaConfig::plan_in_test_trials lets the planners go on through them.
+// DynaConfig::plan_in_test_trials lets the planners go on through them and
+// DynaConfig::test_trial_data lets their experience in.
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -41,6 +42,12 @@ private:
     void on_start_state(const StateVec& s0, bool test_trial) noexcept override;
     void on_transition(const Transition& t, bool test_trial) noexcept override;
     bool plans_in(bool test_trial) const noexcept { return !test_trial || dyna_.config().plan_in_test_trials; }
+    bool models_start(bool test_trial) const noexcept {
+        return !test_trial || dyna_.config().test_trial_data != TestTrialData::none;
+    }
+    bool models_transitions(bool test_trial) const noexcept {
+        return !test_trial || dyna_.config().test_trial_data == TestTrialData::all;
+    }
 
     SarsaLambda sarsa_;
     Dyna dyna_;

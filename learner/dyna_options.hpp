@@ -16,6 +16,12 @@ enum class PlanTiming : uint8_t { free, lockstep, inline_ };
 // with a prediction outside its observation range), or take it as a terminal state (the
 // cart-double-pole's ranges of x and both angles, and the cart-pole's of x, are its failure bounds).
 enum class OutOfRange : uint8_t { plan_on, end_episode, terminal };
+// What of a test trial's experience goes to the model: nothing (the default: only learning time
+// buys model data), its start state (one more experienced start for the planners), or its start
+// state and transitions. The last two are diagnostics, off the paper's protocol as we read it
+// (experience whose time is not counted), of what the two-link's few experienced start states
+// cost (docs/RESULTS.md).
+enum class TestTrialData : uint8_t { none, start_states, all };
 
 const char* to_string(PlanStart s) noexcept;
 const char* to_string(PlanTiming t) noexcept;

@@ -129,6 +129,7 @@ public:
     }
 
     std::size_t size() const noexcept override { return store_.size(); }
+    std::size_t start_count() const noexcept override { return store_.start_count(); }
     std::size_t published_size() const noexcept override { return published_n_.load(std::memory_order_relaxed); }
     std::uint64_t rebuilds() const noexcept override { return rebuilds_.load(std::memory_order_relaxed); }
     std::uint64_t dropped() const noexcept override { return store_.dropped(); }

@@ -78,6 +78,7 @@ public:
     // off to the side, publish it, free trees no reader holds). May allocate. Not real-time.
     virtual void publish() = 0;
     virtual std::size_t size() const noexcept = 0;            // transitions added
+    virtual std::size_t start_count() const noexcept = 0;     // start states added
     virtual std::size_t published_size() const noexcept = 0;  // transitions readers see
     virtual std::uint64_t rebuilds() const noexcept = 0;
     virtual std::uint64_t dropped() const noexcept = 0;       // store full

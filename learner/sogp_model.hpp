@@ -39,6 +39,7 @@ public:
     void add_start_state(const StateVec& s) noexcept override { store_.add_start_state(s); }
     void publish() override;
     std::size_t size() const noexcept override { return store_.size(); }
+    std::size_t start_count() const noexcept override { return store_.start_count(); }
     std::size_t published_size() const noexcept override { return published_n_.load(std::memory_order_relaxed); }
     std::uint64_t rebuilds() const noexcept override { return version_.load(std::memory_order_relaxed); }
     std::uint64_t dropped() const noexcept override { return store_.dropped(); }

@@ -72,6 +72,7 @@ struct Opts {
     std::string reward_fit = "linear";
     double plan_alpha_scale = 0.1;  // Section VI: planning alpha = agent alpha / 10
     bool plan_in_tests = false;
+    std::string model_from_tests = "none";
     int episode_steps = 0;
     std::string out_of_range = "plan-on";
     std::string cpus;
@@ -123,6 +124,8 @@ constexpr Choice<PlanStart> kStarts[] = {{"experienced", PlanStart::experienced_
                                          {"task", PlanStart::task_start}};
 constexpr Choice<OutOfRange> kOutOfRange[] = {
     {"plan-on", OutOfRange::plan_on}, {"end", OutOfRange::end_episode}, {"terminal", OutOfRange::terminal}};
+constexpr Choice<TestTrialData> kTestTrialData[] = {
+    {"none", TestTrialData::none}, {"starts", TestTrialData::start_states}, {"all", TestTrialData::all}};
 
 std::string check() {
     sync_shared();
@@ -155,6 +158,9 @@ std::string check() {
     if (std::string e = choose("--plan-out-of-range", opts.out_of_range, kOutOfRange, scratch.out_of_range);
         !e.empty())
         return e;
+    if (std::string e = choose("--model-from-tests", opts.model_from_tests, kTestTrialData, scratch.test_trial_data);
+        !e.empty())
+        return e;
     std::vector<long> c;
     std::string err;
     if (!opts.cpus.empty() && !parse_ints(opts.cpus, c, err)) return "--cpus: " + err;
@@ -179,6 +185,7 @@ DynaConfig config_for(const RunContext& ctx) {
     set_lwr_options(opts.knn_distance, opts.reward_fit, c.lwr);  // validated by check()
     c.alpha_scale = opts.plan_alpha_scale;
     c.plan_in_test_trials = opts.plan_in_tests;
+    choose("--model-from-tests", opts.model_from_tests, kTestTrialData, c.test_trial_data);
     c.episode_steps = opts.episode_steps;
     choose("--plan-out-of-range", opts.out_of_range, kOutOfRange, c.out_of_range);
     if (!opts.cpus.empty()) {
@@ -366,8 +373,14 @@ void add_options(CLI::App& run) {
         ->capture_default_str();
     run.add_flag("--plan-in-tests", opts.plan_in_tests,
                  "dyna: go on planning (K per step) during test trials, as rtdyna's planners do; "
-                 "test trials still feed no data and their time is not counted")
+                 "their time is still not counted")
         ->group(g);
+    run.add_option("--model-from-tests", opts.model_from_tests,
+                   "dyna: what of a test trial's experience goes to the model: none, starts (its start state, "
+                   "as a planning start) or all (and its transitions); the last two are diagnostics: "
+                   "experience whose time is not counted")
+        ->group(g)
+        ->capture_default_str();
     run.add_option("--plan-episode-steps", opts.episode_steps,
                    "dyna: cut a planning episode after N steps (0: the task's trial length)")
         ->group(g)

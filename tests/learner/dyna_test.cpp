@@ -494,7 +494,8 @@ TEST(Dyna, lockstep_with_two_planner_threads_makes_exactly_k_steps_per_control_s
 }
 
 namespace {
-// Forwards to a DynaAgent and counts the ticks of learning and of test trials.
+// Forwards to a DynaAgent and counts the ticks, the episodes and the real steps of learning and
+// of test trials.
 class TickCounter final : public Agent {
 public:
     explicit TickCounter(DynaAgent& a) : a_(a) {}
@@ -502,9 +503,14 @@ public:
     void start() override { a_.start(); }
     void stop() noexcept override { a_.stop(); }
     int begin_episode(const StateVec& s0, bool test, Rng& rng) noexcept override {
+        test_ = test;
+        ++(test ? test_episodes : learning_episodes);
         return a_.begin_episode(s0, test, rng);
     }
-    int step(double r, const StateVec& s, bool t, Rng& rng) noexcept override { return a_.step(r, s, t, rng); }
+    int step(double r, const StateVec& s, bool t, Rng& rng) noexcept override {
+        ++(test_ ? test_steps : learning_steps);
+        return a_.step(r, s, t, rng);
+    }
     void end_episode(bool timeout) noexcept override { a_.end_episode(timeout); }
     void tick(const TickInfo& info) noexcept override {
         ++(info.test_trial ? test_ticks : learning_ticks);
@@ -512,20 +518,25 @@ public:
     }
     AgentStats stats() const noexcept override { return a_.stats(); }
     uint64_t learning_ticks = 0, test_ticks = 0;
+    uint64_t learning_steps = 0, test_steps = 0;
+    uint64_t learning_episodes = 0, test_episodes = 0;
 
 private:
     DynaAgent& a_;
+    bool test_ = false;
 };
 
 // A 6 s lockstep run on the integrator: the planners' counts, what the agent reports to the
-// runner, and the ticks of learning and of test trials.
+// runner, and the ticks, episodes and real steps of learning and of test trials.
 struct IntegratorRun {
     DynaStats dyna;
     AgentStats agent;
     uint64_t learning_ticks = 0, test_ticks = 0;
+    uint64_t learning_steps = 0, test_steps = 0;
+    uint64_t learning_episodes = 0, test_episodes = 0;
 };
 
-IntegratorRun run_integrator(bool plan_in_tests) {
+IntegratorRun run_integrator(bool plan_in_tests, TestTrialData test_data = TestTrialData::none) {
     const Problem p = integrator_problem();
     Integrator env;
     WeightTable table(1 << 14);
@@ -533,12 +544,14 @@ IntegratorRun run_integrator(bool plan_in_tests) {
     DynaConfig cfg = small_config();
     cfg.timing = PlanTiming::lockstep;
     cfg.plan_in_test_trials = plan_in_tests;
+    cfg.test_trial_data = test_data;
     DynaAgent agent(q, SarsaConfig::from(p), cfg, 30, &env);
     TickCounter counter(agent);
     ExperimentConfig ex;
     ex.max_time_s = 6.0;
     const RunResult r = run_experiment(p, env, counter, ex);
-    return {agent.dyna().stats(), r.stats, counter.learning_ticks, counter.test_ticks};
+    return {agent.dyna().stats(),   r.stats,           counter.learning_ticks,    counter.test_ticks,
+            counter.learning_steps, counter.test_steps, counter.learning_episodes, counter.test_episodes};
 }
 }  // namespace
 
@@ -549,6 +562,26 @@ TEST(Dyna, planners_plan_during_test_trials_only_when_asked_to) {
     const IntegratorRun planning = run_integrator(true);
     CHECK(planning.test_ticks > 50);
     CHECK_EQUAL(30 * (planning.learning_ticks + planning.test_ticks), planning.dyna.planning_steps);
+}
+
+TEST(Dyna, test_trials_feed_the_model_only_what_they_are_asked_to) {
+    const IntegratorRun none = run_integrator(false);
+    CHECK(none.test_episodes >= 3);
+    CHECK(none.test_steps > 50);
+    CHECK_EQUAL(0u, none.dyna.ring_drops + none.dyna.store_drops);
+    CHECK_EQUAL(none.learning_steps, none.dyna.model_size);
+    CHECK_EQUAL(none.learning_episodes, none.dyna.start_states);
+    // The ring is drained at learning steps only (the planners are paused in test trials), so
+    // the last test trial's start state and transitions are still in it when the run ends.
+    const IntegratorRun starts = run_integrator(false, TestTrialData::start_states);
+    CHECK_EQUAL(0u, starts.dyna.ring_drops + starts.dyna.store_drops);
+    CHECK_EQUAL(starts.learning_steps, starts.dyna.model_size);
+    CHECK_EQUAL(starts.learning_episodes + starts.test_episodes - 1, starts.dyna.start_states);
+    const IntegratorRun all = run_integrator(false, TestTrialData::all);
+    CHECK_EQUAL(0u, all.dyna.ring_drops + all.dyna.store_drops);
+    CHECK(all.dyna.model_size > all.learning_steps + all.test_steps / 2);
+    CHECK(all.dyna.model_size <= all.learning_steps + all.test_steps);
+    CHECK_EQUAL(all.learning_episodes + all.test_episodes - 1, all.dyna.start_states);
 }
 
 TEST(Dyna, the_agent_reports_how_its_planning_episodes_ended) {
