@@ -19,8 +19,8 @@ enum class OutOfRange : uint8_t { plan_on, end_episode, terminal };
 // What of a test trial's experience goes to the model: nothing (the default: only learning time
 // buys model data), its start state (one more experienced start for the planners), or its start
 // state and transitions. The last two are diagnostics, off the paper's protocol as we read it
-// (experience whose time is not counted), of what the two-link's few experienced start states
-// cost (docs/RESULTS.md).
+// (experience whose time is not counted): `all` speeds the two-link's and the cart-double-pole's
+// rise, `starts` alone does not (docs/RESULTS.md).
 enum class TestTrialData : uint8_t { none, start_states, all };
 
 const char* to_string(PlanStart s) noexcept;
