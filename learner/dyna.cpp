@@ -119,6 +119,14 @@ bool Dyna::note_start_state(const StateVec& s0) noexcept {
 
 void Dyna::note_current_state(const StateVec& s) noexcept { current_.store(DynaCurrentState{s, true}); }
 
+void Dyna::offer_start_state(const StateVec& s0, bool test_trial) noexcept {
+    if (!test_trial || cfg_.test_trial_data != TestTrialData::none) note_start_state(s0);
+}
+
+void Dyna::offer_transition(const Transition& t, bool test_trial) noexcept {
+    if (!test_trial || cfg_.test_trial_data == TestTrialData::all) push_transition(t);
+}
+
 bool Dyna::read_current_state(StateVec& s) const noexcept {
     DynaCurrentState c;
     if (!current_.try_load(c) || !c.valid) return false;
@@ -128,7 +136,7 @@ bool Dyna::read_current_state(StateVec& s) const noexcept {
 
 // --- model side ---
 
-std::size_t Dyna::update_model() noexcept {
+std::size_t Dyna::drain_ring() noexcept {
     std::size_t drained = 0;
     Record r;
     while (ring_->try_pop(r)) {
@@ -136,6 +144,11 @@ std::size_t Dyna::update_model() noexcept {
         else model_->add(r.t);
         ++drained;
     }
+    return drained;
+}
+
+std::size_t Dyna::update_model() noexcept {
+    const std::size_t drained = drain_ring();
     const std::size_t rows = model_->size();
     const std::size_t fresh = rows - rows_at_publish_;
     // Rebuild schedule (see dyna.hpp): one second of new experience, or a quarter more rows.
@@ -159,6 +172,9 @@ void Dyna::model_loop() noexcept {
     while (running_.load(std::memory_order_acquire)) {
         if (update_model() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
+    // What the control side pushed before stop() still reaches the store, so that a checkpoint
+    // written after stop() holds every transition; no planner will plan on it.
+    drain_ring();
 }
 
 // --- planners ---

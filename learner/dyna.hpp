@@ -127,6 +127,11 @@ public:
     bool push_transition(const Transition& t) noexcept;   // false: ring full (counted)
     bool note_start_state(const StateVec& s0) noexcept;   // an experienced start state
     void note_current_state(const StateVec& s) noexcept;  // for PlanStart::current_state
+    // A trial's real experience through the two above: all of a learning trial's, of a test
+    // trial's what config().test_trial_data lets in. Both feeds (DynaAgent, rtdyna's controller)
+    // go through these, so that `learn` and rtdyna filter test trials alike.
+    void offer_start_state(const StateVec& s0, bool test_trial) noexcept;
+    void offer_transition(const Transition& t, bool test_trial) noexcept;
 
     // Setup/teardown (not real-time): threads for the model (free timing) and the planners.
     void start();
@@ -167,6 +172,7 @@ private:
     static constexpr std::size_t kRingCapacity = 4096;
 
     void model_loop() noexcept;
+    std::size_t drain_ring() noexcept;  // update_model's first half: the ring into the store
     void planner_loop(int i) noexcept;
 
     const Problem& problem_;

@@ -46,11 +46,11 @@ void DynaAgent::tick(const TickInfo& info) noexcept {
 }
 
 void DynaAgent::on_start_state(const StateVec& s0, bool test_trial) noexcept {
-    if (models_start(test_trial)) dyna_.note_start_state(s0);
+    dyna_.offer_start_state(s0, test_trial);
 }
 
 void DynaAgent::on_transition(const Transition& t, bool test_trial) noexcept {
-    if (models_transitions(test_trial)) dyna_.push_transition(t);
+    dyna_.offer_transition(t, test_trial);
 }
 
 AgentStats DynaAgent::stats() const noexcept {

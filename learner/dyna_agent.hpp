@@ -42,12 +42,6 @@ private:
     void on_start_state(const StateVec& s0, bool test_trial) noexcept override;
     void on_transition(const Transition& t, bool test_trial) noexcept override;
     bool plans_in(bool test_trial) const noexcept { return !test_trial || dyna_.config().plan_in_test_trials; }
-    bool models_start(bool test_trial) const noexcept {
-        return !test_trial || dyna_.config().test_trial_data != TestTrialData::none;
-    }
-    bool models_transitions(bool test_trial) const noexcept {
-        return !test_trial || dyna_.config().test_trial_data == TestTrialData::all;
-    }
 
     SarsaLambda sarsa_;
     Dyna dyna_;

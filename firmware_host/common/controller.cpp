@@ -39,18 +39,19 @@ double default_rise_threshold(const std::string& task) noexcept {
 
 namespace {
 
-// Real experience of learning trials to the model thread (SPSC ring inside Dyna).
+// Real experience to the model thread (SPSC ring inside Dyna): learning trials', and of test
+// trials' what [learner] model_from_tests lets in (Dyna::offer_*).
 // THREAD: control (called by SarsaLambda inside begin_episode/step): noexcept, no allocation.
 class DynaFeed final : public learner::ExperienceSink {
 public:
     explicit DynaFeed(learner::Dyna* d) noexcept : d_(d) {}
     void on_start_state(const learner::StateVec& s0, bool test) noexcept override {
-        if (d_ && !test) d_->note_start_state(s0);
+        if (d_) d_->offer_start_state(s0, test);
     }
     void on_transition(const learner::Transition& t, bool test) noexcept override {
-        if (!d_ || test) return;
-        d_->push_transition(t);
-        if (!t.terminal) d_->note_current_state(t.s_next);
+        if (!d_) return;
+        d_->offer_transition(t, test);
+        if (!test && !t.terminal) d_->note_current_state(t.s_next);
     }
 
 private:
@@ -158,6 +159,7 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
         dc.timing = learner::PlanTiming::free;
         dc.seed = seed * 7919 + 1;
         if (cfg.learner.planning_alpha_ratio) dc.alpha_scale = *cfg.learner.planning_alpha_ratio;
+        dc.test_trial_data = cfg.learner.model_from_tests;
         try {
             dyna = std::make_unique<learner::Dyna>(problem, *table, dc, nullptr);
         } catch (const std::exception& e) {

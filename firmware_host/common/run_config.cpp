@@ -326,6 +326,10 @@ std::optional<ConfigError> apply_toml(Config& cfg, const std::string& text, cons
         r.optional_number("alpha", cfg.learner.alpha, 0.0, 1.0);
         r.optional_number("epsilon", cfg.learner.epsilon, 0.0, 1.0);
         r.optional_number("planning_alpha_ratio", cfg.learner.planning_alpha_ratio, 0.0, 1.0);
+        r.choice("model_from_tests", {"none", "starts", "all"}, [&](const std::string& s) {
+            using learner::TestTrialData;
+            cfg.learner.model_from_tests = s == "all" ? TestTrialData::all : s == "starts" ? TestTrialData::start_states : TestTrialData::none;
+        });
         r.finish();
         if (r.error) return r.error;
     }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "learner/dyna_options.hpp"
 #include "learner/problem.hpp"
 
 namespace rtdyna::fw {
@@ -53,6 +54,9 @@ struct ResetConfig {
 struct LearnerOverrides {
     std::optional<double> gamma, lambda, alpha, epsilon;
     std::optional<double> planning_alpha_ratio;  // planning alpha = ratio * alpha (paper: 0.1)
+    // What of a test trial's experience DYNA's model gets (learn's --model-from-tests): none (the
+    // default), its start state, or its start state and transitions. Not a Table I parameter.
+    learner::TestTrialData model_from_tests = learner::TestTrialData::none;
 };
 
 struct RunSettings {

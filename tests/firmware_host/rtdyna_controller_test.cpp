@@ -93,6 +93,38 @@ TEST(Controller, learning_progresses_beyond_what_a_random_policy_reaches) {
     if (!kSanitizerBuild) CHECK_TEXT(best > -2500.0, slurp(dir + "/episodes.csv").c_str());
 }
 
+TEST(Controller, model_from_tests_all_puts_a_test_trials_experience_into_the_model) {
+    // Real time, the paper's 30 ms step: learn 3 s, test 3 s, learn again until 7.5 s.
+    Config c = base(dir);
+    c.run.duration_s = 7.5;
+    c.learner.model_from_tests = learner::TestTrialData::all;
+    ControllerHooks h = quiet();
+    LONGS_EQUAL(0, run_controller(c, h, nullptr));
+    Checkpoint ck;
+    const CheckpointResult r = read_checkpoint(dir + "/checkpoint.bin", ck);
+    CHECK_TEXT(r.ok(), r.message.c_str());
+    // A trial of n steps acts n cycles and stores n transitions (the one cut by the end of the
+    // run, logged "stopped", one cycle more).
+    std::ifstream eps(dir + "/episodes.csv");
+    std::string line;
+    uint64_t logged = 0, tests = 0, test_steps = 0;
+    std::getline(eps, line);  // header
+    while (std::getline(eps, line)) {
+        char k[16] = {};
+        unsigned steps = 0;
+        if (std::sscanf(line.c_str(), "%*u,%15[^,],%*f,%*f,%*f,%u", k, &steps) != 2) continue;
+        ++logged;
+        if (std::string(k) == "test") ++tests, test_steps += steps;
+    }
+    const std::string why = slurp(dir + "/episodes.csv");
+    CHECK_TEXT(tests >= 1 && test_steps > 0, why.c_str());
+    // Learning trials alone (the default, none) store at most cycles - test_steps transitions
+    // and logged - tests start states.
+    const uint64_t learning_steps = ck.meta.cycles - test_steps;
+    CHECK_TEXT(ck.transitions.size() > learning_steps + test_steps / 2, why.c_str());
+    CHECK_TEXT(ck.starts.size() >= logged, why.c_str());
+}
+
 TEST(Controller, sigint_zeroes_writes_a_checkpoint_and_exits_0) {
     const pid_t pid = fork();
     if (pid == 0) {

@@ -58,6 +58,7 @@ on_fault = "exit"
 timeout_s = 3
 [learner]
 alpha = 0.1
+model_from_tests = "starts"
 )", "run.toml");
     CHECK_FALSE(e.has_value());
     STRCMP_EQUAL("vcan0", cfg.run.bus.c_str());
@@ -74,6 +75,7 @@ alpha = 0.1
     CHECK(cfg.learner.alpha.has_value());
     DOUBLES_EQUAL(0.1, *cfg.learner.alpha, 0);
     CHECK_FALSE(cfg.learner.gamma.has_value());
+    CHECK(cfg.learner.model_from_tests == rtdyna::learner::TestTrialData::start_states);
 }
 
 TEST(RunConfig, names_an_unknown_key_and_its_file) {
@@ -122,6 +124,12 @@ TEST(RunConfig, rejects_a_value_outside_its_choices) {
     CHECK(e.has_value());
     CHECK(e->kind == ConfigError::Kind::BadValue);
     CHECK(contains(e->message, "run.algo"));
+    e = apply_toml(cfg, "[learner]\nmodel_from_tests = \"some\"\n", "a.toml");
+    CHECK(e.has_value());
+    CHECK(e->kind == ConfigError::Kind::BadValue);
+    CHECK(contains(e->message, "learner.model_from_tests"));
+    CHECK(contains(e->message, "none, starts, all"));
+    CHECK(cfg.learner.model_from_tests == rtdyna::learner::TestTrialData::none);
 }
 
 TEST(RunConfig, reports_a_syntax_error_with_its_line) {

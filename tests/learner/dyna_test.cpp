@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <chrono>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -74,6 +75,22 @@ void fill(Model& m, int n, uint64_t seed) {
         }
     }
     m.publish();
+}
+
+// Push a start state and n random-policy transitions of the integrator into a running Dyna, as
+// the control thread does, pausing 2 ms every pause_every steps (0: never).
+void push_walk(Dyna& dyna, int n, uint64_t seed, int pause_every) {
+    Integrator env;
+    Rng rng(seed);
+    StateVec s = env.start(rng);
+    dyna.note_start_state(s);
+    for (int i = 0; i < n; ++i) {
+        const int a = static_cast<int>(rng.below(3));
+        const auto st = env.step(s, a);
+        CHECK(dyna.push_transition(Transition{s, a, st.s_next, st.r, st.terminal}));
+        s = st.terminal ? env.start(rng) : st.s_next;
+        if (pause_every > 0 && i % pause_every == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
 }
 
 // n transitions from states uniform in [-0.5, 0.5]² under random actions, s' = s unless
@@ -387,17 +404,7 @@ TEST(Dyna, free_running_planners_learn_from_pushed_transitions_and_stop_cleanly)
     cfg.planners = 2;
     Dyna dyna(p, table, cfg);
     dyna.start();
-    Integrator env;
-    Rng rng(21);
-    StateVec s = env.start(rng);
-    dyna.note_start_state(s);
-    for (int i = 0; i < 400; ++i) {
-        const int a = static_cast<int>(rng.below(3));
-        const auto st = env.step(s, a);
-        CHECK(dyna.push_transition(Transition{s, a, st.s_next, st.r, st.terminal}));
-        s = st.terminal ? env.start(rng) : st.s_next;
-        if (i % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
+    push_walk(dyna, 400, 21, 50);
     // Give the model thread and the planners a moment.
     for (int i = 0; i < 200 && (dyna.stats().model_published < 400 || dyna.stats().planning_updates < 1000); ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -407,6 +414,20 @@ TEST(Dyna, free_running_planners_learn_from_pushed_transitions_and_stop_cleanly)
     CHECK_EQUAL(400u, st.model_published);
     CHECK(st.rebuilds >= 2);
     CHECK(st.planning_updates >= 1000);
+}
+
+TEST(Dyna, transitions_pushed_just_before_stop_still_reach_the_store) {
+    // rtdyna joins its control loop, stops DYNA, then checkpoints the store: nothing the control
+    // thread pushed may be left in the ring (the model thread polls every 2 ms).
+    const Problem p = integrator_problem();
+    WeightTable table(1 << 14);
+    DynaConfig cfg = small_config();
+    cfg.planners = 1;
+    Dyna dyna(p, table, cfg);
+    dyna.start();
+    push_walk(dyna, 1000, 5, 0);
+    dyna.stop();
+    CHECK_EQUAL(1000u, dyna.stats().model_size);
 }
 
 TEST(Dyna, planner_random_streams_are_saved_while_they_run_and_restored_into_new_planners) {
