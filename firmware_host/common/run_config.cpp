@@ -11,6 +11,8 @@
 
 #include <toml++/toml.h>
 
+#include "learner/test_trial_data_names.hpp"
+
 namespace rtdyna::fw {
 
 const char* to_string(ConfigError::Kind k) noexcept {
@@ -326,9 +328,11 @@ std::optional<ConfigError> apply_toml(Config& cfg, const std::string& text, cons
         r.optional_number("alpha", cfg.learner.alpha, 0.0, 1.0);
         r.optional_number("epsilon", cfg.learner.epsilon, 0.0, 1.0);
         r.optional_number("planning_alpha_ratio", cfg.learner.planning_alpha_ratio, 0.0, 1.0);
-        r.choice("model_from_tests", {"none", "starts", "all"}, [&](const std::string& s) {
-            using learner::TestTrialData;
-            cfg.learner.model_from_tests = s == "all" ? TestTrialData::all : s == "starts" ? TestTrialData::start_states : TestTrialData::none;
+        std::vector<std::string> names;
+        for (const auto& c : learner::kTestTrialDataNames) names.emplace_back(c.name);
+        r.choice("model_from_tests", names, [&](const std::string& s) {
+            for (const auto& c : learner::kTestTrialDataNames)
+                if (s == c.name) cfg.learner.model_from_tests = c.value;
         });
         r.finish();
         if (r.error) return r.error;

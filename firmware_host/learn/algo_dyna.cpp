@@ -33,6 +33,7 @@
 #include "learner/dyna_planner.hpp"
 #include "learner/lwr_model.hpp"
 #include "learner/perfect_model.hpp"
+#include "learner/test_trial_data_names.hpp"
 #include "learner/sogp_model.hpp"
 #include "learner/q_function.hpp"
 #include "learner/sarsa_lambda.hpp"
@@ -102,8 +103,8 @@ struct Choice {
     const char* name;
     E value;
 };
-template <class E, std::size_t N>
-std::string choose(const char* flag, const std::string& text, const Choice<E> (&choices)[N], E& out) {
+template <class C, std::size_t N, class E>
+std::string choose(const char* flag, const std::string& text, const C (&choices)[N], E& out) {
     for (const auto& c : choices)
         if (text == c.name) {
             out = c.value;
@@ -124,8 +125,6 @@ constexpr Choice<PlanStart> kStarts[] = {{"experienced", PlanStart::experienced_
                                          {"task", PlanStart::task_start}};
 constexpr Choice<OutOfRange> kOutOfRange[] = {
     {"plan-on", OutOfRange::plan_on}, {"end", OutOfRange::end_episode}, {"terminal", OutOfRange::terminal}};
-constexpr Choice<TestTrialData> kTestTrialData[] = {
-    {"none", TestTrialData::none}, {"starts", TestTrialData::start_states}, {"all", TestTrialData::all}};
 
 std::string check() {
     sync_shared();
@@ -158,7 +157,7 @@ std::string check() {
     if (std::string e = choose("--plan-out-of-range", opts.out_of_range, kOutOfRange, scratch.out_of_range);
         !e.empty())
         return e;
-    if (std::string e = choose("--model-from-tests", opts.model_from_tests, kTestTrialData, scratch.test_trial_data);
+    if (std::string e = choose("--model-from-tests", opts.model_from_tests, kTestTrialDataNames, scratch.test_trial_data);
         !e.empty())
         return e;
     std::vector<long> c;
@@ -185,7 +184,7 @@ DynaConfig config_for(const RunContext& ctx) {
     set_lwr_options(opts.knn_distance, opts.reward_fit, c.lwr);  // validated by check()
     c.alpha_scale = opts.plan_alpha_scale;
     c.plan_in_test_trials = opts.plan_in_tests;
-    choose("--model-from-tests", opts.model_from_tests, kTestTrialData, c.test_trial_data);
+    choose("--model-from-tests", opts.model_from_tests, kTestTrialDataNames, c.test_trial_data);
     c.episode_steps = opts.episode_steps;
     choose("--plan-out-of-range", opts.out_of_range, kOutOfRange, c.out_of_range);
     if (!opts.cpus.empty()) {
