@@ -52,6 +52,9 @@ std::string validate(const DynaConfig& cfg, const Problem& p, const Environment*
     if (cfg.reward_sd_bonus != 0 && !cfg.mean_reward)
         return "dyna: the reward's sd bonus replaces the draw: it needs the mean reward";
     if (cfg.episode_steps < 0) return "dyna: planning episode steps must be >= 0 (0: the trial length)";
+    if (!cfg.learning_trial_transitions && cfg.test_trial_data != TestTrialData::all)
+        return "dyna: without the learning trials' transitions the model learns only from test trials' "
+               "(test trial data must be all)";
     if (!(cfg.rebuild_every_s > 0)) return "dyna: rebuild period must be > 0";
     if (cfg.lwr.capacity == 0) return "dyna: model capacity must be > 0";
     for (int c : cfg.cpus)
@@ -124,7 +127,7 @@ void Dyna::offer_start_state(const StateVec& s0, bool test_trial) noexcept {
 }
 
 void Dyna::offer_transition(const Transition& t, bool test_trial) noexcept {
-    if (!test_trial || cfg_.test_trial_data == TestTrialData::all) push_transition(t);
+    if (test_trial ? cfg_.test_trial_data == TestTrialData::all : cfg_.learning_trial_transitions) push_transition(t);
 }
 
 bool Dyna::read_current_state(StateVec& s) const noexcept {

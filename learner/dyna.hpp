@@ -73,6 +73,12 @@ struct DynaConfig {
     // does not say which it did.
     bool plan_in_test_trials = false;
     TestTrialData test_trial_data = TestTrialData::none;  // what test trials feed the model
+    // A diagnostic: false keeps the learning trials' transitions out of the model (their start
+    // states still go in), so that with test_trial_data = all it learns from test trials alone:
+    // about as many transitions as by default, but where the greedy policy goes. It separates
+    // what test transitions give by their number from what they give by where they lie
+    // (docs/RESULTS.md, "Test trials' experience in the model").
+    bool learning_trial_transitions = true;
     // Steps after which a planning episode is cut (a time-out, bootstrapped). 0: the task's trial
     // length. Section IV-B bounds a trajectory only by σ; a cap is still needed, since a model can
     // stay reliable forever (a pendulum at rest).

@@ -74,6 +74,7 @@ struct Opts {
     double plan_alpha_scale = 0.1;  // Section VI: planning alpha = agent alpha / 10
     bool plan_in_tests = false;
     std::string model_from_tests = "none";
+    bool without_learning_transitions = false;
     int episode_steps = 0;
     std::string out_of_range = "plan-on";
     std::string cpus;
@@ -160,6 +161,8 @@ std::string check() {
     if (std::string e = choose("--model-from-tests", opts.model_from_tests, kTestTrialDataNames, scratch.test_trial_data);
         !e.empty())
         return e;
+    if (opts.without_learning_transitions && scratch.test_trial_data != TestTrialData::all)
+        return "--model-without-learning-transitions needs --model-from-tests all (else the model learns nothing)";
     std::vector<long> c;
     std::string err;
     if (!opts.cpus.empty() && !parse_ints(opts.cpus, c, err)) return "--cpus: " + err;
@@ -185,6 +188,7 @@ DynaConfig config_for(const RunContext& ctx) {
     c.alpha_scale = opts.plan_alpha_scale;
     c.plan_in_test_trials = opts.plan_in_tests;
     choose("--model-from-tests", opts.model_from_tests, kTestTrialDataNames, c.test_trial_data);
+    c.learning_trial_transitions = !opts.without_learning_transitions;
     c.episode_steps = opts.episode_steps;
     choose("--plan-out-of-range", opts.out_of_range, kOutOfRange, c.out_of_range);
     if (!opts.cpus.empty()) {
@@ -380,6 +384,10 @@ void add_options(CLI::App& run) {
                    "experience whose time is not counted")
         ->group(g)
         ->capture_default_str();
+    run.add_flag("--model-without-learning-transitions", opts.without_learning_transitions,
+                 "dyna: keep the learning trials' transitions out of the model (their start states go in); "
+                 "with --model-from-tests all it learns from test trials alone (a diagnostic)")
+        ->group(g);
     run.add_option("--plan-episode-steps", opts.episode_steps,
                    "dyna: cut a planning episode after N steps (0: the task's trial length)")
         ->group(g)

@@ -99,6 +99,20 @@ TEST(LearnRunCli, a_bad_planning_start_is_a_named_error_that_lists_every_choice)
                r.out.c_str());
 }
 
+TEST(LearnRunCli, what_test_trials_feed_the_model_is_checked_before_anything_runs) {
+    if (!have_program("learn")) return;
+    const std::string run = "run --task pendulum --algo dyna --runs 1 --max-time 1 --csv " + dir + "/none.csv ";
+    auto r = run_program("learn", run + "--model-from-tests some");
+    CHECK(r.status != 0);
+    CHECK_TEXT(r.out.find("--model-from-tests must be 'none', 'starts' or 'all' (got 'some')") != std::string::npos,
+               r.out.c_str());
+    r = run_program("learn", run + "--model-from-tests starts --model-without-learning-transitions");
+    CHECK(r.status != 0);
+    CHECK_TEXT(r.out.find("--model-without-learning-transitions needs --model-from-tests all") != std::string::npos,
+               r.out.c_str());
+    CHECK(access((dir + "/none.csv").c_str(), F_OK) != 0);
+}
+
 TEST(LearnRunCli, a_finished_run_is_in_the_csv_while_the_next_run_is_still_going) {
     if (!have_program("learn")) return;
     // Each run takes about half a second of CPU, so run 2 is still going when run 1's line is read.

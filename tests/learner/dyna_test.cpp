@@ -557,7 +557,8 @@ struct IntegratorRun {
     uint64_t learning_episodes = 0, test_episodes = 0;
 };
 
-IntegratorRun run_integrator(bool plan_in_tests, TestTrialData test_data = TestTrialData::none) {
+IntegratorRun run_integrator(bool plan_in_tests, TestTrialData test_data = TestTrialData::none,
+                             bool learning_transitions = true) {
     const Problem p = integrator_problem();
     Integrator env;
     WeightTable table(1 << 14);
@@ -566,6 +567,7 @@ IntegratorRun run_integrator(bool plan_in_tests, TestTrialData test_data = TestT
     cfg.timing = PlanTiming::lockstep;
     cfg.plan_in_test_trials = plan_in_tests;
     cfg.test_trial_data = test_data;
+    cfg.learning_trial_transitions = learning_transitions;
     DynaAgent agent(q, SarsaConfig::from(p), cfg, 30, &env);
     TickCounter counter(agent);
     ExperimentConfig ex;
@@ -603,6 +605,14 @@ TEST(Dyna, test_trials_feed_the_model_only_what_they_are_asked_to) {
     CHECK(all.dyna.model_size > all.learning_steps + all.test_steps / 2);
     CHECK(all.dyna.model_size <= all.learning_steps + all.test_steps);
     CHECK_EQUAL(all.learning_episodes + all.test_episodes - 1, all.dyna.start_states);
+    // The diagnostic without the learning trials' transitions: the test trials' alone, and still
+    // every start state. The upper bound would fail with the learning steps in.
+    const IntegratorRun tests_only = run_integrator(false, TestTrialData::all, false);
+    CHECK_EQUAL(0u, tests_only.dyna.ring_drops + tests_only.dyna.store_drops);
+    CHECK(tests_only.learning_steps > tests_only.test_steps / 2);
+    CHECK(tests_only.dyna.model_size > tests_only.test_steps / 2);
+    CHECK(tests_only.dyna.model_size <= tests_only.test_steps);
+    CHECK_EQUAL(tests_only.learning_episodes + tests_only.test_episodes - 1, tests_only.dyna.start_states);
 }
 
 TEST(Dyna, the_agent_reports_how_its_planning_episodes_ended) {
@@ -643,6 +653,11 @@ TEST(Dyna, bad_configurations_are_refused_with_a_named_reason) {
     STRCMP_CONTAINS("episode steps", validate(cfg, p, nullptr).c_str());
     cfg.episode_steps = 0;
     CHECK(validate(cfg, p, nullptr).empty());
+    cfg.learning_trial_transitions = false;
+    STRCMP_CONTAINS("learns only from test trials' (test trial data must be all)", validate(cfg, p, nullptr).c_str());
+    cfg.test_trial_data = TestTrialData::all;
+    CHECK(validate(cfg, p, nullptr).empty());
+    cfg.learning_trial_transitions = true;
     cfg.start = PlanStart::task_start;
     STRCMP_CONTAINS("start distribution needs the task's environment", validate(cfg, p, nullptr).c_str());
     cfg.start = PlanStart::experienced_start;
