@@ -77,7 +77,7 @@ struct DynaConfig {
     // states still go in), so that with test_trial_data = all it learns from test trials alone:
     // about as many transitions as by default, but where the greedy policy goes. It separates
     // what test transitions give by their number from what they give by where they lie
-    // (docs/RESULTS.md, "Test trials' experience in the model").
+    // (docs/RESULTS.md, "Test trials' transitions: their number or where they lie").
     bool learning_trial_transitions = true;
     // Steps after which a planning episode is cut (a time-out, bootstrapped). 0: the task's trial
     // length. Section IV-B bounds a trajectory only by σ; a cap is still needed, since a model can
