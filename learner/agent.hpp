@@ -45,7 +45,7 @@ struct AgentStats {
         const char* name = nullptr;
         double value = 0.0;
     };
-    static constexpr int kMaxExtra = 12;  // enough for every agent's (DYNA's runner adds 11)
+    static constexpr int kMaxExtra = 16;  // enough for every agent's (DYNA's runner adds 12)
     std::array<Extra, kMaxExtra> extra{};
     int extra_count = 0;
     void add_extra(const char* name, double value) noexcept {

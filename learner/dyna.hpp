@@ -108,6 +108,9 @@ struct DynaStats {
     uint64_t rebuilds = 0;          // kd-trees published
     uint64_t ring_drops = 0;        // pushes refused because the ring was full
     uint64_t store_drops = 0;       // transitions refused because the store was full
+    // CPU time of the planning steps, summed over planners (each thread's own clock): with
+    // lockstep timing, what the K asked for costs on this machine, whatever else shares it.
+    double planning_cpu_s = 0.0;
 };
 
 class Planner;
@@ -194,6 +197,9 @@ private:
     std::atomic<bool> running_{false};
     std::atomic<bool> paused_{false};
     std::atomic<uint64_t> ring_drops_{0};
+    // DynaStats::planning_cpu_s: planner threads add theirs on exit, the agent thread its
+    // lockstep/inline planning.
+    std::atomic<uint64_t> planning_cpu_ns_{0};
     // Rebuild schedule (model side only).
     std::size_t rows_at_publish_ = 0;
     std::size_t starts_at_publish_ = 0;

@@ -34,14 +34,18 @@ wall=$(( $(date +%s) - start ))
   echo
   echo "Parallel DYNA with ONE planning thread, real-time-equivalent, $runs runs per task (paper: 25 runs,"
   echo "14 threads), seed $seed, $wall s wall, load average $(cut -d' ' -f1-3 /proc/loadavg)"
-  printf "%-15s %6s %8s | %-15s %-15s | %-15s %-15s | %-13s | %s\n" task budget K/step "rise paper-14" \
+  echo "(CPU/s: the planner's CPU seconds per second planned in; above 1, the runs planned more than one"
+  echo "core of this machine made in real time, and the calibration's K was optimistic for this task)"
+  printf "%-15s %6s %8s %6s | %-15s %-15s | %-15s %-15s | %-13s | %s\n" task budget K/step CPU/s "rise paper-14" \
     "rise ours (CI)" "end paper-14" "end ours (CI)" "single paper" reached
   for t in $tasks; do
     f=$out/$t.json
     read -r pr prc pe pec <<<"${paper[$t]}"
     read -r sr se <<<"${single[$t]}"
     k=$(grep -ho "K = [0-9]*" "$out/$t.log" | head -1 | cut -d' ' -f3)
-    printf "%-15s %6s %8s | %-15s %-15s | %-15s %-15s | %-13s | %s/%s\n" "$t" "${budget[$t]}" "${k:--}" \
+    cpu=$(field "$f" planning_cpu_per_s)
+    [[ "$cpu" =~ ^[0-9] ]] && cpu=$(printf "%.2f" "$cpu") || cpu=-
+    printf "%-15s %6s %8s %6s | %-15s %-15s | %-15s %-15s | %-13s | %s/%s\n" "$t" "${budget[$t]}" "${k:--}" "$cpu" \
       "$pr ($prc)" "$(num "$f" rise_mean) ($(num "$f" rise_ci95))" "$pe ($pec)" \
       "$(num "$f" end_mean) ($(num "$f" end_ci95))" "$sr / $se" "$(field "$f" rise_reached)" "$(field "$f" runs)"
   done

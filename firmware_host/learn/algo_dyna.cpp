@@ -358,7 +358,9 @@ void add_options(CLI::App& run) {
             ->group(g);
     if (!run.get_option_no_throw("--realtime-equivalent"))
         run.add_flag("--realtime-equivalent", opts.realtime_equivalent,
-                     "dyna (default timing): measure the planning rate, then lockstep with K = rate x control step")
+                     "dyna (default timing): measure the planning rate on a random-action model, then lockstep "
+                     "with K = rate x control step (its rate can differ from a learning run's: check the printed "
+                     "planning CPU-s per second planned, at most 1 in real time)")
             ->group(g);
     run.add_option("--calibrate-size", opts.calibrate_size,
                    "dyna: model size for the rate measurement (default min(10000, budget/step))")

@@ -299,6 +299,21 @@ int run_command(const RunOptions& o) {
         std::printf("%-16s %-8s %5d %22s %4d/%-3d %22s %9.1f\n", s.task.c_str(), s.algo.c_str(), s.runs, rise,
                     s.rise_reached, s.runs, end, s.wall_s);
     }
+    // Planning throughput (DYNA). Its CPU time per second of control time planned in says whether
+    // a lockstep K stands for real time here: one planner needs at most 1.
+    for (const Summary& s : summaries) {
+        auto extra = [&s](const char* name) -> std::optional<double> {
+            for (const auto& [n, v] : s.extras)
+                if (n == name) return v;
+            return std::nullopt;
+        };
+        const auto ups = extra("updates_per_s"), k = extra("k_per_step"), cpu = extra("planning_cpu_per_s");
+        if (!ups || !k) continue;
+        std::printf("%-16s %-8s planning %.4g updates/s, K = %.0f per control step", s.task.c_str(), s.algo.c_str(),
+                    *ups, *k);
+        if (cpu) std::printf(", %.2f planning CPU-s per second planned", *cpu);
+        std::printf("\n");
+    }
     if (json) {
         std::fprintf(json, "[\n");
         for (std::size_t i = 0; i < summaries.size(); ++i) {

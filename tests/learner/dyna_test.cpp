@@ -414,6 +414,7 @@ TEST(Dyna, free_running_planners_learn_from_pushed_transitions_and_stop_cleanly)
     CHECK_EQUAL(400u, st.model_published);
     CHECK(st.rebuilds >= 2);
     CHECK(st.planning_updates >= 1000);
+    CHECK(st.planning_cpu_s > 0);  // each planner thread adds its CPU time on its way out
 }
 
 TEST(Dyna, transitions_pushed_just_before_stop_still_reach_the_store) {
@@ -460,7 +461,7 @@ TEST(Dyna, planner_random_streams_are_saved_while_they_run_and_restored_into_new
 
 namespace {
 std::vector<CurvePoint> lockstep_run(uint64_t seed, PlanTiming timing, int planners = 1, uint64_t* steps = nullptr,
-                                     uint64_t* ticks = nullptr) {
+                                     uint64_t* ticks = nullptr, double* planning_cpu_s = nullptr) {
     const Problem p = integrator_problem();
     Integrator env;
     WeightTable table(1 << 14);
@@ -477,6 +478,7 @@ std::vector<CurvePoint> lockstep_run(uint64_t seed, PlanTiming timing, int plann
     CHECK(r.stats.planning_updates > 1000);
     if (steps) *steps = agent.dyna().stats().planning_steps;
     if (ticks) *ticks = r.stats.control_steps;
+    if (planning_cpu_s) *planning_cpu_s = agent.dyna().stats().planning_cpu_s;
     return r.curve;
 }
 
@@ -635,6 +637,26 @@ TEST(Dyna, the_agent_reports_how_its_planning_episodes_ended) {
         CHECK_TEXT(x != nullptr, e.name);
         if (x) DOUBLES_EQUAL(static_cast<double>(e.value), x->value, 0);
     }
+}
+
+TEST(Dyna, planning_cpu_time_is_counted_in_every_timing_and_reported_per_second_planned_in) {
+    // Lockstep with one planner (on the agent's thread) and inline: around the planning loop.
+    for (bool plan_in_tests : {false, true}) {
+        const IntegratorRun run = run_integrator(plan_in_tests);
+        CHECK(run.dyna.planning_cpu_s > 0);
+        const AgentStats::Extra* x = run.agent.find_extra("planning_cpu_per_s");
+        CHECK(x != nullptr);
+        // Per second of control time in which the planners were on: test trials count only
+        // when they plan too.
+        const uint64_t planned = run.learning_ticks + (plan_in_tests ? run.test_ticks : 0);
+        const double planned_s = static_cast<double>(planned) * integrator_problem().control_step_s;
+        if (x) DOUBLES_EQUAL(run.dyna.planning_cpu_s / planned_s, x->value, 1e-12);
+    }
+    double inline_cpu = 0, threads_cpu = 0;
+    lockstep_run(9, PlanTiming::inline_, 1, nullptr, nullptr, &inline_cpu);
+    lockstep_run(9, PlanTiming::lockstep, 2, nullptr, nullptr, &threads_cpu);  // two planner threads
+    CHECK(inline_cpu > 0);
+    CHECK(threads_cpu > 0);
 }
 
 TEST(Dyna, bad_configurations_are_refused_with_a_named_reason) {
