@@ -5,11 +5,11 @@
 
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <stdexcept>
 
 #include "learner/dyna_planner.hpp"
 #include "learner/perfect_model.hpp"
+#include "rt/periodic_loop.hpp"
 
 namespace rtdyna::learner {
 
@@ -184,14 +184,6 @@ void Dyna::model_loop() noexcept {
 // --- planners ---
 
 namespace {
-// This thread's CPU time. A system call: planner threads read it on entry and exit only, and the
-// agent thread only around lockstep/inline planning, which the controller never uses.
-uint64_t thread_cpu_ns() noexcept {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return static_cast<uint64_t>(ts.tv_sec) * 1000000000ull + static_cast<uint64_t>(ts.tv_nsec);
-}
-
 void pin_to(int cpu) noexcept {
     cpu_set_t set;
     CPU_ZERO(&set);
@@ -203,10 +195,12 @@ void pin_to(int cpu) noexcept {
 void Dyna::planner_loop(int i) noexcept {
     if (!cfg_.cpus.empty()) pin_to(cfg_.cpus[static_cast<std::size_t>(i) % cfg_.cpus.size()]);
     Planner& pl = *planners_[static_cast<std::size_t>(i)];
-    struct CpuTally {  // the thread's planning CPU into planning_cpu_ns_, on every way out
+    // The thread's planning CPU into planning_cpu_ns_, on every way out. A system call on entry
+    // and exit only.
+    struct CpuTally {
         std::atomic<uint64_t>& sum;
-        uint64_t t0 = thread_cpu_ns();
-        ~CpuTally() { sum.fetch_add(thread_cpu_ns() - t0, std::memory_order_relaxed); }
+        int64_t t0 = rt::thread_cpu_ns();
+        ~CpuTally() { sum.fetch_add(static_cast<uint64_t>(rt::thread_cpu_ns() - t0), std::memory_order_relaxed); }
     } tally{planning_cpu_ns_};
     if (cfg_.timing == PlanTiming::free) {
         int idle = 0;
@@ -268,10 +262,15 @@ void Dyna::stop() noexcept {
 void Dyna::control_step(uint64_t k) noexcept {
     if (cfg_.timing == PlanTiming::free) return;
     update_model();
+    // k steps of one planner on this thread, timed by this thread's CPU clock (a system call per
+    // control step; lockstep and inline timing only, which the controller never uses).
+    const auto plan_here = [this, k](Planner& pl) noexcept {
+        const int64_t t0 = rt::thread_cpu_ns();
+        for (uint64_t i = 0; i < k; ++i) pl.step();
+        planning_cpu_ns_.fetch_add(static_cast<uint64_t>(rt::thread_cpu_ns() - t0), std::memory_order_relaxed);
+    };
     if (cfg_.timing == PlanTiming::inline_) {
-        const uint64_t t0 = thread_cpu_ns();
-        for (uint64_t i = 0; i < k; ++i) inline_planner_->step();
-        planning_cpu_ns_.fetch_add(thread_cpu_ns() - t0, std::memory_order_relaxed);
+        plan_here(*inline_planner_);
         return;
     }
     if (k == 0 || planners_.empty() || !running_.load(std::memory_order_relaxed)) return;
@@ -280,9 +279,7 @@ void Dyna::control_step(uint64_t k) noexcept {
         // would only wait. Same planner, same generator, same sequence of updates as on its own
         // thread, minus two thread hand-overs per control step (measured at ~25 ms each on this
         // loaded 2-core machine, against ~3 ms of planning).
-        const uint64_t t0 = thread_cpu_ns();
-        for (uint64_t i = 0; i < k; ++i) planners_[0]->step();
-        planning_cpu_ns_.fetch_add(thread_cpu_ns() - t0, std::memory_order_relaxed);
+        plan_here(*planners_[0]);
         return;
     }
     const uint64_t target = granted_.load(std::memory_order_relaxed) + k;  // the agent is the only writer

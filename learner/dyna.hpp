@@ -157,6 +157,7 @@ public:
     // Any thread.
     DynaStats stats() const noexcept;
     const DynaConfig& config() const noexcept { return cfg_; }
+    const Problem& problem() const noexcept { return problem_; }
     Model& model() noexcept { return *model_; }
 
     // Checkpoint hooks. planner_rng_states(): any thread (setup code: allocates), one state per

@@ -4,7 +4,7 @@ namespace rtdyna::learner {
 
 DynaAgent::DynaAgent(QFunction& q, const SarsaConfig& sarsa, const DynaConfig& dyna, uint64_t k_per_step,
                      const Environment* env)
-    : sarsa_(q, sarsa), dyna_(q.problem(), q.table(), dyna, env), k_(k_per_step), step_s_(q.problem().control_step_s) {
+    : sarsa_(q, sarsa), dyna_(q.problem(), q.table(), dyna, env), k_(k_per_step) {
     sarsa_.set_experience_sink(this);
 }
 
@@ -65,7 +65,7 @@ AgentStats DynaAgent::stats() const noexcept {
     s.add_extra("k_per_step", learning_ticks_ ? static_cast<double>(d.planning_steps) / learning_ticks_ : 0.0);
     // Planning CPU seconds per second of control time planned in: with lockstep timing and one
     // planner, at most 1 if one core of this machine makes K per control step in real time.
-    const double planned_s = static_cast<double>(planned_ticks_) * step_s_;
+    const double planned_s = static_cast<double>(planned_ticks_) * dyna_.problem().control_step_s;
     s.add_extra("planning_cpu_per_s", planned_s > 0 ? d.planning_cpu_s / planned_s : 0.0);
     s.add_extra("model_size", static_cast<double>(d.model_size));
     s.add_extra("rebuilds", static_cast<double>(d.rebuilds));

@@ -48,7 +48,6 @@ private:
     uint64_t k_;
     uint64_t learning_ticks_ = 0;  // control steps of learning trials (agent thread only)
     uint64_t planned_ticks_ = 0;   // control steps with the planners on (agent thread only)
-    double step_s_;                // the control step
     std::chrono::steady_clock::time_point t0_{};
     double wall_s_ = 0;
 };

@@ -16,6 +16,12 @@ int64_t monotonic_ns() noexcept {
     return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+int64_t thread_cpu_ns() noexcept {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 namespace {
 timespec to_timespec(int64_t ns) noexcept {
     timespec ts;

@@ -127,5 +127,7 @@ private:
 
 // CLOCK_MONOTONIC now, in nanoseconds (a vDSO call: no system call on x86-64).
 int64_t monotonic_ns() noexcept;
+// The calling thread's CPU time, in nanoseconds. A real system call: not for the control loop.
+int64_t thread_cpu_ns() noexcept;
 
 }  // namespace rtdyna::rt

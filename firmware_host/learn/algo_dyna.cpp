@@ -10,8 +10,6 @@
 //   --single-threaded       plan inline in the agent's step (K from --lockstep or the calibration)
 #include <CLI/CLI.hpp>
 
-#include <time.h>
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -38,6 +36,7 @@
 #include "learner/q_function.hpp"
 #include "learner/sarsa_lambda.hpp"
 #include "learner/weight_table.hpp"
+#include "rt/periodic_loop.hpp"
 
 namespace rtdyna::fw::learn {
 namespace {
@@ -234,12 +233,10 @@ double measure_rate(const RunContext& ctx, const DynaConfig& run_cfg, long size)
                     for (int k = 0; k < 32; ++k) p.step();
             };
             plan_until(measuring);
-            timespec a, b;
-            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
+            const int64_t a = rt::thread_cpu_ns();
             const uint64_t steps0 = p.counters().steps.load();
             plan_until(stop);
-            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
-            const double cpu = static_cast<double>(b.tv_sec - a.tv_sec) + 1e-9 * static_cast<double>(b.tv_nsec - a.tv_nsec);
+            const double cpu = 1e-9 * static_cast<double>(rt::thread_cpu_ns() - a);
             const auto steps = static_cast<double>(p.counters().steps.load() - steps0);
             rate[static_cast<std::size_t>(i)] = cpu > 0 ? steps / cpu : 0.0;
         });

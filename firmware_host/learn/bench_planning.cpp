@@ -7,8 +7,6 @@
 // Table I) writing into a 2^22-weight table, on the fixed, published model (no rebuilds).
 #include "firmware_host/learn/bench_planning.hpp"
 
-#include <time.h>
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -25,19 +23,14 @@
 #include "learner/lwr_model.hpp"
 #include "learner/q_function.hpp"
 #include "learner/weight_table.hpp"
+#include "rt/periodic_loop.hpp"
 
 namespace rtdyna::fw::learn {
 
 using namespace rtdyna::learner;
 
 namespace {
-
-double thread_cpu_s() {
-    timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
+double thread_cpu_s() noexcept { return 1e-9 * static_cast<double>(rt::thread_cpu_ns()); }
 }  // namespace
 
 void fill_random_model(Model& m, const Problem& p, const Environment& env, long n, uint64_t seed) {
