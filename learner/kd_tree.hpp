@@ -214,6 +214,27 @@ public:
         return na;
     }
 
+    // The same result as merge() when no index is in both (the trees of two actions hold
+    // different rows): one pass over both lists, a's entry first among equal distances.
+    static int merge_disjoint(uint32_t* ai, float* ad, int na, int k, const uint32_t* bi, const float* bd,
+                              int nb) noexcept {
+        uint32_t ri[kMaxK];
+        float rd[kMaxK];
+        int i = 0, j = 0, n = 0;
+        for (; n < k && (i < na || j < nb); ++n) {
+            if (j >= nb || (i < na && ad[i] <= bd[j])) {
+                ri[n] = ai[i];
+                rd[n] = ad[i++];
+            } else {
+                ri[n] = bi[j];
+                rd[n] = bd[j++];
+            }
+        }
+        std::copy(ri, ri + n, ai);
+        std::copy(rd, rd + n, ad);
+        return n;
+    }
+
 private:
     using Node = typename Index::Node;
     using V4 = float __attribute__((vector_size(16)));  // GCC vector extension: SSE2 or NEON
@@ -326,16 +347,111 @@ private:
         return n;
     }
 
-    // Every point's distance, eight at a time from the axis-major copy; then the k smallest by
-    // selection. The k-th smallest of the blocks' minima bounds the k-th distance from above (k
-    // blocks each hold a point at least that near), so only points within it are candidates, all
-    // in at most k blocks (more only on ties). Exact (no ε). Its buffers take 28 KiB of stack.
+    // Every point's distance, eight at a time from the axis-major copy; then the k smallest, exact
+    // (no ε), in three stages:
+    //   1. In a tree of more than kBoundBlocks·k blocks, the k-th smallest of the blocks' minima
+    //      bounds the k-th distance from above (k blocks each hold a point at least that near),
+    //      so only the blocks whose minimum is within it stay live. Otherwise all blocks are live.
+    //   2. narrow() lowers the bound by bisection until at most kSlack points more than k lie
+    //      within it: a block of the leaf order holds many near points at once, so the bound of
+    //      stage 1 still leaves several times k candidates, and without it there are all n.
+    //   3. rank_sort() orders those few by counting.
+    // Stages 2 and 3 compare without branching: they branch on the data once per bisection step
+    // and once per point gathered, not per comparison. The selection and sort of the candidates
+    // that they replace mispredicted branches for about a third of a cart-double-pole planning
+    // step (docs/RESULTS.md, "Small trees without mispredicted branches"). Many points
+    // tied at the k-th distance (more than kMaxRanked within the bound) take that selection still.
+    // The buffers take 32 KiB of stack (LLFQI searches on its control thread: inside its prefaulted
+    // 256 KiB).
     static constexpr std::size_t kMaxCandidates = 16 * kMaxK;
+    static constexpr unsigned kSlack = 8;
+    static constexpr std::size_t kMaxRanked = 2 * kMaxK;
+    static constexpr std::size_t kBoundBlocks = 4;
     static float key_distance(uint64_t key) noexcept {
         const auto bits = static_cast<uint32_t>(key >> 32);
         float d;
         std::memcpy(&d, &bits, sizeof d);
         return d;
+    }
+    // A candidate is its distance's bits (ordered as the distances: both non-negative) above
+    // its position, so one integer comparison orders by distance, then by position.
+    static uint64_t key(const V8& dist, std::size_t block, int lane) noexcept {
+        const float d = dist[lane];
+        uint32_t bits;
+        std::memcpy(&bits, &d, sizeof bits);
+        return uint64_t{bits} << 32 | (8 * block + static_cast<std::size_t>(lane));
+    }
+    static int32_t float_bits(float d) noexcept {
+        int32_t b;
+        std::memcpy(&b, &d, sizeof b);
+        return b;
+    }
+    static float bits_float(int32_t b) noexcept {
+        float d;
+        std::memcpy(&d, &b, sizeof d);
+        return d;
+    }
+
+    // Lowers tau (an upper bound on the want-th distance, or infinite) by bisection on the bits of
+    // a float, which order as the non-negative floats do, until at most kSlack points more than
+    // want lie within it, or until ties allow no lower bound. Returns how many lie within the
+    // final tau (fewer than want only for a NaN query). A step counts the live blocks' points
+    // within the midpoint, a compare and a population count per block; about ten steps.
+    static unsigned narrow(const V8* dist, const float* block_min, const uint16_t* live, std::size_t nl,
+                           unsigned want, float& tau) noexcept {
+        const auto count = [&](float t) noexcept {
+            unsigned c = 0;
+            for (std::size_t i = 0; i < nl; ++i) c += static_cast<unsigned>(__builtin_popcount(lane_mask(dist[live[i]] <= t)));
+            return c;
+        };
+        float lo_d = kInf;
+        for (std::size_t i = 0; i < nl; ++i) lo_d = std::min(lo_d, block_min[live[i]]);
+        if (!(tau < kInf)) {  // the largest distance instead (padding lanes are infinite)
+            V8 hi = {};
+            for (std::size_t i = 0; i < nl; ++i) {
+                const V8& r = dist[live[i]];
+                hi = r < kInf && r > hi ? r : hi;
+            }
+            tau = 0;
+            for (int l = 0; l < 8; ++l) tau = std::max(tau, hi[l]);
+        }
+        unsigned within = count(tau);
+        if (within < want) return within;
+        // Invariant: fewer than want points lie within bits lo, at least want within hi.
+        int64_t lo = static_cast<int64_t>(float_bits(lo_d)) - 1, hi = float_bits(tau);
+        while (within > want + kSlack && hi - lo > 1) {
+            const int64_t mid = lo + (hi - lo) / 2;
+            const unsigned c = count(bits_float(static_cast<int32_t>(mid)));
+            if (c >= want) {
+                hi = mid;
+                within = c;
+            } else {
+                lo = mid;
+            }
+        }
+        tau = bits_float(static_cast<int32_t>(hi));
+        return within;
+    }
+
+    // Sorts n distinct keys ascending, n <= kMaxRanked: each key's place is the number of keys
+    // below it, counted four at a time (no data-dependent branch).
+    static void rank_sort(uint64_t* keys, std::size_t n) noexcept {
+        using Q4 = int64_t __attribute__((vector_size(32)));
+        Q4 v[kMaxRanked / 4];
+        const std::size_t nv = (n + 3) / 4;
+        for (std::size_t g = 0; g < nv; ++g)
+            for (int l = 0; l < 4; ++l) {
+                const std::size_t i = 4 * g + static_cast<std::size_t>(l);
+                v[g][l] = i < n ? static_cast<int64_t>(keys[i]) : std::numeric_limits<int64_t>::max();  // keys < 2^63
+            }
+        uint64_t out[kMaxRanked];
+        for (std::size_t i = 0; i < n; ++i) {
+            const Q4 x = Q4{} + static_cast<int64_t>(keys[i]);
+            Q4 below = {};
+            for (std::size_t g = 0; g < nv; ++g) below += v[g] < x;  // -1 per key below
+            out[static_cast<std::size_t>(-(below[0] + below[1] + below[2] + below[3]))] = keys[i];
+        }
+        std::copy(out, out + n, keys);
     }
 
     int scan(const float* q, int k, const float* period, uint32_t* idx, float* d2) const noexcept {
@@ -360,14 +476,35 @@ private:
         }
         const std::size_t want = std::min(static_cast<std::size_t>(k), n);
         float tau = kInf;
-        if (blocks > want) {
+        if (blocks > kBoundBlocks * want) {
             float m[kScanLimit / 8];
             std::copy(block_min, block_min + blocks, m);
             std::nth_element(m, m + want - 1, m + blocks);
             tau = m[want - 1];
         }
-        // A candidate is its distance's bits (ordered as the distances: both non-negative) above
-        // its position, so one integer comparison orders by distance, then by position.
+        uint16_t live[kScanLimit / 8];  // the blocks with a point within tau
+        std::size_t nl = 0;
+        for (std::size_t b = 0; b < blocks; ++b) {
+            live[nl] = static_cast<uint16_t>(b);
+            nl += block_min[b] <= tau ? 1 : 0;
+        }
+        const unsigned within = narrow(dist, block_min, live, nl, static_cast<unsigned>(want), tau);
+        if (within >= want && within <= kMaxRanked) {
+            uint64_t ranked[kMaxRanked];
+            std::size_t nr = 0;
+            for (std::size_t i = 0; i < nl; ++i) {
+                const std::size_t b = live[i];
+                for (unsigned lanes = lane_mask(dist[b] <= tau); lanes; lanes &= lanes - 1)
+                    ranked[nr++] = key(dist[b], b, __builtin_ctz(lanes));
+            }
+            rank_sort(ranked, nr);
+            for (std::size_t m = 0; m < want; ++m) {
+                idx[m] = ids_[static_cast<uint32_t>(ranked[m])];
+                d2[m] = key_distance(ranked[m]);
+            }
+            return static_cast<int>(want);
+        }
+        // Many points tie with the k-th distance, or a NaN query (nothing is within tau).
         uint64_t cand[kMaxCandidates];
         std::size_t nc = 0;
         for (std::size_t b = 0; b < blocks; ++b) {
@@ -378,13 +515,8 @@ private:
                 tau = key_distance(cand[want - 1]);
             }
             // Only the lanes within tau, found by one vector comparison: about a quarter of them.
-            for (unsigned lanes = lane_mask(dist[b] <= tau); lanes; lanes &= lanes - 1) {
-                const int m = __builtin_ctz(lanes);
-                const float d = dist[b][m];
-                uint32_t bits;
-                std::memcpy(&bits, &d, sizeof bits);
-                cand[nc++] = uint64_t{bits} << 32 | (8 * b + static_cast<std::size_t>(m));
-            }
+            for (unsigned lanes = lane_mask(dist[b] <= tau); lanes; lanes &= lanes - 1)
+                cand[nc++] = key(dist[b], b, __builtin_ctz(lanes));
         }
         const std::size_t found = std::min(want, nc);
         if (found == 0) return 0;  // a NaN query: no distance is <= tau

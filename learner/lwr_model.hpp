@@ -68,6 +68,7 @@ public:
     static constexpr int K = Core::K;
     // One kd-tree over the state coordinates per action (see knn below).
     using Tree = KdTree<S>;
+    static_assert(K <= Tree::kMaxK, "the searches' buffers hold at most kMaxK neighbours");
 
     LwrModel(const Problem& p, const LwrConfig& cfg)
         : cfg_(cfg), space_(ModelSpace::from(p)), store_(space_, cfg.capacity) {
@@ -218,7 +219,7 @@ private:
                 float bd[K];
                 const int nb = t->knn_periodic(q, K, eps, period, bi, bd);
                 for (int i = 0; i < nb; ++i) bd[i] += g;
-                n = Tree::merge(idx, d2, n, K, bi, bd, nb);
+                n = Tree::merge_disjoint(idx, d2, n, K, bi, bd, nb);
             }
             return n;
         }

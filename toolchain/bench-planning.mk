@@ -1,7 +1,8 @@
 # make bench-planning: planning updates per second of DYNA's LWR model (Section III-D) on one
 # core, for each task and model sizes 1k/10k/100k transitions: the rate with P = 1 and P = 2
 # planning threads (wall clock and per CPU-second), the split of a step (kNN search, regression,
-# Q update) and the instruction count per update from callgrind (repeatable on a noisy machine).
+# Q update) and the instruction and mispredicted-branch counts per update from callgrind
+# (repeatable on a noisy machine).
 # The table goes to $(BUILD)/bench/planning.txt, one JSON per figure to $(BUILD)/bench/planning/.
 #
 #   make bench-planning                                     ~6 min here

@@ -23,29 +23,30 @@ for t in $tasks; do
       nice -n 10 "$learn" bench-planning --task "$t" --model-size "$n" --threads "$p" --seconds "$secs" \
         --json "$out/$t-$n-P$p.json" >/dev/null
     done
-    ir="-"; knn_ir="-"; reg_ir="-"; q_ir="-"
+    ir="-"; knn_ir="-"; reg_ir="-"; q_ir="-"; bcm="-"
     if [[ "$cg" == 1 ]]; then
       cgf=$out/$t-$n.callgrind
-      nice -n 10 valgrind --tool=callgrind --callgrind-out-file="$cgf" --toggle-collect='*Planner::step*' \
+      # --branch-sim: mispredicted conditional branches, which cost cycles that instructions don't show.
+      nice -n 10 valgrind --tool=callgrind --branch-sim=yes --callgrind-out-file="$cgf" --toggle-collect='*Planner::step*' \
         "$learn" bench-planning --task "$t" --model-size "$n" --steps $steps >/dev/null 2>&1
       # Self cost by where it is spent: kNN (nanoflann + our kd-tree glue), regression (the LWR
       # fit and its exp), Q (tile coding, Q-function, weight table), the rest (readout draws, glue).
-      read -r ir knn_ir reg_ir q_ir < <(callgrind_annotate --auto=no "$cgf" 2>/dev/null | awk -v steps=$steps '
-        /PROGRAM TOTALS/ { gsub(",", "", $1); total = $1; next }
+      read -r ir knn_ir reg_ir q_ir bcm < <(callgrind_annotate --auto=no "$cgf" 2>/dev/null | awk -v steps=$steps '
+        /PROGRAM TOTALS/ { gsub(",", "", $1); gsub(",", "", $5); total = $1; bcm = $5; next }
         /^ *[0-9,]+ \(/ {
           v = $1; gsub(",", "", v);
           if ($0 ~ /nanoflann\.hpp|kd_tree\.hpp/) knn += v;
           else if ($0 ~ /Lwr<.*>::fit|_exp|exp@/) reg += v;
           else if ($0 ~ /tile_coding|q_function|weight_table/) q += v;
         }
-        END { printf "%.0f %.0f %.0f %.0f\n", total/steps, knn/steps, reg/steps, q/steps }')
+        END { printf "%.0f %.0f %.0f %.0f %.0f\n", total/steps, knn/steps, reg/steps, q/steps, bcm/steps }')
     fi
     j1=$out/$t-$n-P1.json; j2=$out/$t-$n-P2.json
-    rows+=("$(printf "%-15s %7s | %9.0f %9.0f | %9.0f %9.0f | %6.2f %6.2f %6.2f | %7s %6s %6s %6s" "$t" "$n" \
+    rows+=("$(printf "%-15s %7s | %9.0f %9.0f | %9.0f %9.0f | %6.2f %6.2f %6.2f | %7s %6s %6s %6s %6s" "$t" "$n" \
       "$(field "$j1" updates_per_s)" "$(field "$j1" updates_per_cpu_s)" \
       "$(field "$j2" updates_per_s)" "$(field "$j2" updates_per_cpu_s)" \
       "$(field "$j1" knn_us)" "$(field "$j1" regression_us)" "$(field "$j1" q_update_us)" \
-      "$ir" "$knn_ir" "$reg_ir" "$q_ir")")
+      "$ir" "$knn_ir" "$reg_ir" "$q_ir" "$bcm")")
   done
 done
 wall=$(( $(date +%s) - start ))
@@ -56,8 +57,9 @@ load1=$(cut -d' ' -f1 /proc/loadavg)
   echo "load average $load0 -> $load1 on $(nproc) cores; per CPU-s = updates / planner thread CPU time."
   echo "Targets on one core: >= 4e5/s pendulum, >= 8e4/s cart-double-pole at 10k transitions;"
   echo "paper: 5.0e5/s with 14 threads (~3.6e4 per thread); a public single-threaded peer ~2.1e5/s pendulum."
-  printf "%-15s %7s | %9s %9s | %9s %9s | %6s %6s %6s | %7s %6s %6s %6s\n" task model \
-    "P1 wall/s" "P1 cpu/s" "P2 wall/s" "P2 cpu/s" "kNN us" "reg us" "Q us" "Ir/upd" "kNN" "reg" "Q"
+  echo "Ir/upd: callgrind instructions per update (kNN, reg, Q: where they go); Bcm: its simulated mispredicted branches."
+  printf "%-15s %7s | %9s %9s | %9s %9s | %6s %6s %6s | %7s %6s %6s %6s %6s\n" task model \
+    "P1 wall/s" "P1 cpu/s" "P2 wall/s" "P2 cpu/s" "kNN us" "reg us" "Q us" "Ir/upd" "kNN" "reg" "Q" "Bcm"
   for r in "${rows[@]}"; do echo "$r"; done
   echo "($wall s wall; JSON and callgrind files in $out)"
 } | tee "$build/bench/planning.txt"

@@ -140,6 +140,31 @@ TEST(KdTree, a_scan_among_many_equal_distances_still_returns_the_nearest) {
     }
 }
 
+TEST(KdTree, a_scan_whose_kth_distance_is_shared_by_many_points_returns_k_of_the_nearest_distances) {
+    // A 4 x 4 x 4 x 4 lattice queried at its points: 16 neighbours end inside a group of up to 24
+    // points at one distance, so no bound can separate the k-th point from the next; the
+    // tied points are ranked among themselves.
+    const int n = 256, k = 16;
+    std::vector<float> pts(n * kStride, 0.0f);
+    for (int i = 0; i < n; ++i)
+        for (int d = 0, c = i; d < 4; ++d, c /= 4) pts[i * kStride + d] = 0.25f * static_cast<float>(c % 4);
+    KdTree<4> tree(pts.data(), n, kStride);
+    CHECK(tree.choose_search(k, 0.0f, nullptr));
+    const float none[4] = {};
+    for (int p = 0; p < n; p += 17) {
+        const float* q = &pts[static_cast<std::size_t>(p) * kStride];
+        const auto ref = brute(pts, n, 4, q, none);
+        uint32_t idx[64];
+        float d2[64];
+        CHECK_EQUAL(k, tree.knn(q, k, 0.0f, idx, d2));
+        for (int i = 0; i < k; ++i) {
+            DOUBLES_EQUAL(ref[i].first, d2[i], 1e-7);
+            DOUBLES_EQUAL(distance2(pts, 4, idx[i], q, none), d2[i], 1e-7);
+            for (int j = 0; j < i; ++j) CHECK(idx[j] != idx[i]);
+        }
+    }
+}
+
 TEST(KdTree, the_search_is_chosen_from_the_points_scan_when_small_tree_search_when_large) {
     const float two_periodic[8] = {1.0f, 0, 1.0f};
     const auto small = random_points(300, 4, 31);
