@@ -22,6 +22,7 @@
 // Thread-safety: a built tree is immutable and its queries are const (clean under TSan from many
 // threads); building allocates and must happen before the tree is shared (LwrModel does that).
 #include <algorithm>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -367,29 +368,11 @@ private:
     static constexpr unsigned kSlack = 8;
     static constexpr std::size_t kMaxRanked = 2 * kMaxK;
     static constexpr std::size_t kBoundBlocks = 4;
-    static float key_distance(uint64_t key) noexcept {
-        const auto bits = static_cast<uint32_t>(key >> 32);
-        float d;
-        std::memcpy(&d, &bits, sizeof d);
-        return d;
-    }
+    static float key_distance(uint64_t key) noexcept { return std::bit_cast<float>(static_cast<uint32_t>(key >> 32)); }
     // A candidate is its distance's bits (ordered as the distances: both non-negative) above
     // its position, so one integer comparison orders by distance, then by position.
     static uint64_t key(const V8& dist, std::size_t block, int lane) noexcept {
-        const float d = dist[lane];
-        uint32_t bits;
-        std::memcpy(&bits, &d, sizeof bits);
-        return uint64_t{bits} << 32 | (8 * block + static_cast<std::size_t>(lane));
-    }
-    static int32_t float_bits(float d) noexcept {
-        int32_t b;
-        std::memcpy(&b, &d, sizeof b);
-        return b;
-    }
-    static float bits_float(int32_t b) noexcept {
-        float d;
-        std::memcpy(&d, &b, sizeof d);
-        return d;
+        return uint64_t{std::bit_cast<uint32_t>(float{dist[lane]})} << 32 | (8 * block + static_cast<std::size_t>(lane));
     }
 
     // Lowers tau (an upper bound on the want-th distance, or infinite) by bisection on the bits of
@@ -418,10 +401,10 @@ private:
         unsigned within = count(tau);
         if (within < want) return within;
         // Invariant: fewer than want points lie within bits lo, at least want within hi.
-        int64_t lo = static_cast<int64_t>(float_bits(lo_d)) - 1, hi = float_bits(tau);
+        int64_t lo = int64_t{std::bit_cast<int32_t>(lo_d)} - 1, hi = std::bit_cast<int32_t>(tau);
         while (within > want + kSlack && hi - lo > 1) {
             const int64_t mid = lo + (hi - lo) / 2;
-            const unsigned c = count(bits_float(static_cast<int32_t>(mid)));
+            const unsigned c = count(std::bit_cast<float>(static_cast<int32_t>(mid)));
             if (c >= want) {
                 hi = mid;
                 within = c;
@@ -429,7 +412,7 @@ private:
                 lo = mid;
             }
         }
-        tau = bits_float(static_cast<int32_t>(hi));
+        tau = std::bit_cast<float>(static_cast<int32_t>(hi));
         return within;
     }
 
