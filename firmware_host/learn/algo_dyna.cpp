@@ -351,7 +351,10 @@ void add_options(CLI::App& run) {
     if (!run.get_option_no_throw("--lockstep"))
         run.add_option("--lockstep", opts.lockstep, "dyna: exactly K planning steps per control step")->group(g);
     if (!run.get_option_no_throw("--realtime"))
-        run.add_flag("--realtime", opts.realtime, "dyna: control steps at the task's period in wall-clock time")
+        run.add_flag("--realtime", opts.realtime,
+                     "dyna: learning trials' control steps at the task's period in wall-clock time, the planners "
+                     "free-running (test trials run unpaced, their time not counted: --plan-in-tests adds little "
+                     "planning here)")
             ->group(g);
     if (!run.get_option_no_throw("--realtime-equivalent"))
         run.add_flag("--realtime-equivalent", opts.realtime_equivalent,
