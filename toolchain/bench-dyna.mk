@@ -8,6 +8,8 @@
 #   make bench-dyna                                   10 runs each of pendulum and cart-double-pole
 #   DYNA_TASKS="pendulum cartdoublepole twolink cartpole" DYNA_RUNS=10 DYNA_JOBS=1
 #   DYNA_MAX_TIME="pendulum=40 cartdoublepole=60 twolink=200 cartpole=600"
+#   DYNA_EXTRA="--calibrate realtime-run"   K from one real-time run of the budget per task instead
+#                                           (as long as the budget; nothing else may run meanwhile)
 DYNA_TASKS ?= pendulum cartdoublepole
 DYNA_RUNS ?= 10
 DYNA_JOBS ?= 1

@@ -5,8 +5,10 @@
 // Timing (one of):
 //   --lockstep K            the agent waits for exactly K planning steps per control step
 //   --realtime              the agent steps at the control period in wall-clock time, planners free
-//   --realtime-equivalent   (default) measure the planners' rate per CPU-second on a model of
-//                           --calibrate-size transitions, then lockstep with K = rate × control step
+//   --realtime-equivalent   (default) measure K, then lockstep with it: --calibrate random-model
+//                           (default) takes the planners' rate per CPU-second on a model of
+//                           --calibrate-size random-action transitions × the control step;
+//                           --calibrate realtime-run the K one real-time run made over the budget
 //   --single-threaded       plan inline in the agent's step (K from --lockstep or the calibration)
 #include <CLI/CLI.hpp>
 
@@ -18,6 +20,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -29,6 +32,7 @@
 #include "learner/dyna.hpp"
 #include "learner/dyna_agent.hpp"
 #include "learner/dyna_planner.hpp"
+#include "learner/experiment.hpp"
 #include "learner/lwr_model.hpp"
 #include "learner/perfect_model.hpp"
 #include "learner/test_trial_data_names.hpp"
@@ -64,6 +68,7 @@ struct Opts {
     long lockstep = -1;
     bool realtime = false;
     bool realtime_equivalent = false;
+    std::string calibrate = "random-model";
     long calibrate_size = -1;     // default: min(10000, budget / control step)
     double calibrate_s = 1.5;
     long capacity = 100000;
@@ -153,6 +158,12 @@ std::string check() {
                "--perfect-model or --model sogp";
     if (!(opts.plan_alpha_scale >= 0 && opts.plan_alpha_scale <= 1)) return "--plan-alpha-scale must be in [0, 1]";
     if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
+    if (opts.calibrate != "random-model" && opts.calibrate != "realtime-run")
+        return "--calibrate must be 'random-model' or 'realtime-run' (got '" + opts.calibrate + "')";
+    if (opts.calibrate == "realtime-run" && (opts.lockstep >= 0 || opts.realtime))
+        return "--calibrate chooses the K of --realtime-equivalent: not with --lockstep K or --realtime";
+    if (opts.calibrate == "realtime-run" && opts.single_threaded)
+        return "--calibrate realtime-run needs planning threads: --single-threaded has no real-time mode";
     if (opts.episode_steps < 0) return "--plan-episode-steps must be >= 0 (0: the task's trial length)";
     if (std::string e = choose("--plan-out-of-range", opts.out_of_range, kOutOfRange, scratch.out_of_range);
         !e.empty())
@@ -250,20 +261,6 @@ double measure_rate(const RunContext& ctx, const DynaConfig& run_cfg, long size)
     return total;
 }
 
-uint64_t k_for(const RunContext& ctx, const DynaConfig& cfg) {
-    if (opts.lockstep >= 0) return static_cast<uint64_t>(opts.lockstep);
-    if (opts.realtime) return 0;
-    return realtime_equivalent_k(
-        ctx, "dyna", opts.calibrate_size, [&](long size) { return measure_rate(ctx, cfg, size); },
-        [&](double rate, long size, uint64_t k) {
-            std::printf("[%s dyna] realtime-equivalent: %.0f planning steps per CPU-second (%s, %d thread%s, "
-                        "%ld-transition model) -> K = %llu per %.3f s control step\n",
-                        ctx.task.name, rate, opts.single_threaded ? "single-threaded" : "parallel",
-                        opts.single_threaded ? 1 : cfg.planners, (opts.single_threaded || cfg.planners == 1) ? "" : "s",
-                        size, static_cast<unsigned long long>(k), ctx.problem.control_step_s);
-        });
-}
-
 // One run's agent, owning its weight table and Q-function.
 class OwnedDynaAgent final : public Agent {
 public:
@@ -309,6 +306,57 @@ private:
     std::chrono::steady_clock::duration period_;
     std::chrono::steady_clock::time_point next_{};
 };
+
+// --calibrate realtime-run: one real-time run of this configuration (learning trials paced at the
+// control period, the planners free) over the run budget, on a seed of its own; K = the planning
+// steps it made per learning step. Its model grows as in a learning run, which the random-action
+// model does not (docs/RESULTS.md: that calibration's K is 0.68-1.11x a real-time run's). Real time
+// is not reproducible, so neither is this K: it is printed, for --lockstep K to repeat the runs.
+uint64_t measure_realtime_k(const RunContext& ctx) {
+    const uint64_t seed = learner::run_seed(ctx.base_seed, -1);  // no run's seed (runs count from 0)
+    const RunContext cal{ctx.task, ctx.problem, ctx.env, ctx.table_size, -1, seed, ctx.max_time_s, ctx.base_seed};
+    DynaConfig c = config_for(cal);
+    c.timing = PlanTiming::free;
+    std::printf("[%s dyna] calibrating: one real-time run of %.0f s learning time (%d planning thread%s)...\n",
+                ctx.task.name, ctx.max_time_s, c.planners, c.planners == 1 ? "" : "s");
+    std::fflush(stdout);
+    OwnedDynaAgent agent(cal, c, 0, /*realtime=*/true);
+    learner::ExperimentConfig ec;
+    ec.max_time_s = ctx.max_time_s;
+    ec.seed = seed;
+    auto last = std::chrono::steady_clock::now();
+    const learner::RunResult r = learner::run_experiment(ctx.problem, ctx.env, agent, ec, [&](const learner::CurvePoint& pt) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last < std::chrono::seconds(10)) return;
+        last = now;
+        std::fprintf(stderr, "[%s dyna] calibrating: %.0f of %.0f s\n", ctx.task.name, pt.sim_time_s, ctx.max_time_s);
+    });
+    const auto* k = r.stats.find_extra("k_per_step");
+    const auto* cpu = r.stats.find_extra("planning_cpu_per_s");
+    if (!k || !(k->value >= 1)) throw std::runtime_error("--calibrate realtime-run: the real-time run made no planning steps");
+    const auto kk = static_cast<uint64_t>(std::llround(k->value));
+    std::printf("[%s dyna] realtime-equivalent: a real-time run (seed %llu, %.0f s simulated, %.1f s wall, %.2f planning "
+                "CPU-s per second) made %.0f planning steps per learning step -> K = %llu per %.3f s control step\n",
+                ctx.task.name, static_cast<unsigned long long>(seed), r.sim_time_s, r.wall_s, cpu ? cpu->value : 0.0,
+                k->value, static_cast<unsigned long long>(kk), ctx.problem.control_step_s);
+    return kk;
+}
+
+uint64_t k_for(const RunContext& ctx, const DynaConfig& cfg) {
+    if (opts.lockstep >= 0) return static_cast<uint64_t>(opts.lockstep);
+    if (opts.realtime) return 0;
+    if (opts.calibrate == "realtime-run")
+        return calibrated_k(ctx, "dyna-realtime-run", [&] { return measure_realtime_k(ctx); });
+    return realtime_equivalent_k(
+        ctx, "dyna", opts.calibrate_size, [&](long size) { return measure_rate(ctx, cfg, size); },
+        [&](double rate, long size, uint64_t k) {
+            std::printf("[%s dyna] realtime-equivalent: %.0f planning steps per CPU-second (%s, %d thread%s, "
+                        "%ld-transition model) -> K = %llu per %.3f s control step\n",
+                        ctx.task.name, rate, opts.single_threaded ? "single-threaded" : "parallel",
+                        opts.single_threaded ? 1 : cfg.planners, (opts.single_threaded || cfg.planners == 1) ? "" : "s",
+                        size, static_cast<unsigned long long>(k), ctx.problem.control_step_s);
+        });
+}
 
 void add_options(CLI::App& run) {
     const char* g = "dyna";
@@ -358,10 +406,16 @@ void add_options(CLI::App& run) {
             ->group(g);
     if (!run.get_option_no_throw("--realtime-equivalent"))
         run.add_flag("--realtime-equivalent", opts.realtime_equivalent,
-                     "dyna (default timing): measure the planning rate on a random-action model, then lockstep "
-                     "with K = rate x control step (its rate can differ from a learning run's: check the printed "
-                     "planning CPU-s per second planned, at most 1 in real time)")
+                     "dyna (default timing): measure K as --calibrate says, then lockstep with it (the default "
+                     "calibration's rate can differ from a learning run's: check the printed planning CPU-s per "
+                     "second planned, at most 1 in real time)")
             ->group(g);
+    run.add_option("--calibrate", opts.calibrate,
+                   "dyna: how --realtime-equivalent measures K: random-model (the planning rate on a model of "
+                   "random-action transitions) or realtime-run (the K one real-time run of the budget made: as "
+                   "long as a run, and as noisy as real time; run nothing else meanwhile)")
+        ->group(g)
+        ->capture_default_str();
     run.add_option("--calibrate-size", opts.calibrate_size,
                    "dyna: model size for the rate measurement (default min(10000, budget/step))")
         ->group(g);

@@ -39,6 +39,7 @@ struct RunContext {
     int run_index;                     // 0-based
     uint64_t seed;                     // this run's seed (the experiment's generators use it too)
     double max_time_s;                 // this run's simulated-time budget
+    uint64_t base_seed;                // --seed (every run's seed derives from it: run_seed())
 };
 
 struct AlgoInfo {

@@ -191,7 +191,7 @@ int run_command(const RunOptions& o) {
                 const int index = batch_index(i);
                 try {
                     const uint64_t seed = learner::run_seed(o.seed, index);
-                    RunContext ctx{*tp.task, tp.problem, *tp.task->env, table_size, index, seed, tp.max_time_s};
+                    RunContext ctx{*tp.task, tp.problem, *tp.task->env, table_size, index, seed, tp.max_time_s, o.seed};
                     std::unique_ptr<learner::Agent> agent = algo->make(ctx);
                     learner::ExperimentConfig cfg;
                     cfg.max_time_s = tp.max_time_s;

@@ -1,6 +1,7 @@
 // The learn program's `run` subcommand: --first-run gives a run the seed it has in a batch from 1,
 // so a table's row can be split; a finished run's curve is in the CSV before the batch ends, in
-// the batch's order; progress lines come within a run; bad values are named errors.
+// the batch's order; progress lines come within a run; bad values are named errors; a real-time
+// calibration of K is made once and its runs are lockstep runs at that K.
 #include "tests/firmware_host/program_runner.hpp"
 
 #include <stdlib.h>
@@ -148,6 +149,42 @@ TEST(LearnRunCli, the_csv_is_the_same_whatever_the_number_of_jobs) {
     const std::string one = file_text(dir + "/one.csv"), four = file_text(dir + "/four.csv");
     CHECK(one.find("pendulum,sarsa,4,") != std::string::npos);
     STRCMP_EQUAL(one.c_str(), four.c_str());
+}
+
+TEST(LearnRunCli, a_calibration_that_cannot_apply_is_a_named_error_before_anything_runs) {
+    if (!have_program("learn")) return;
+    const std::string run = "run --task pendulum --algo dyna --runs 1 --max-time 1 --csv " + dir + "/none.csv ";
+    auto r = run_program("learn", run + "--calibrate guess");
+    CHECK(r.status != 0);
+    CHECK_TEXT(r.out.find("--calibrate must be 'random-model' or 'realtime-run' (got 'guess')") != std::string::npos,
+               r.out.c_str());
+    r = run_program("learn", run + "--calibrate realtime-run --lockstep 100");
+    CHECK(r.status != 0);
+    CHECK_TEXT(r.out.find("not with --lockstep K or --realtime") != std::string::npos, r.out.c_str());
+    r = run_program("learn", run + "--calibrate realtime-run --single-threaded");
+    CHECK(r.status != 0);
+    CHECK_TEXT(r.out.find("--single-threaded has no real-time mode") != std::string::npos, r.out.c_str());
+    CHECK(access((dir + "/none.csv").c_str(), F_OK) != 0);
+}
+
+TEST(LearnRunCli, a_realtime_run_calibration_runs_once_and_its_runs_are_the_lockstep_runs_at_the_k_it_printed) {
+    if (!have_program("learn")) return;
+    // Two seconds of real time on the pendulum, then two lockstep runs at the K it made.
+    const std::string dyna = "run --task pendulum --algo dyna --max-time 2 --seed 3 --table-bits 16 --runs 2 --quiet ";
+    const auto r = run_program("learn", dyna + "--jobs 2 --calibrate realtime-run --csv " + dir + "/cal.csv");
+    CHECK_EQUAL_TEXT(0, r.status, r.out.c_str());
+    const auto first = r.out.find("realtime-equivalent: a real-time run");
+    CHECK_TEXT(first != std::string::npos, r.out.c_str());
+    CHECK_TEXT(r.out.find("realtime-equivalent", first + 1) == std::string::npos, r.out.c_str());  // once, for both jobs
+    const auto at = r.out.find("-> K = ", first);
+    CHECK_TEXT(at != std::string::npos, r.out.c_str());
+    const long k = std::stol(r.out.substr(at + 7));
+    CHECK(k > 0);
+    const auto again = run_program("learn", dyna + "--jobs 1 --lockstep " + std::to_string(k) + " --csv " + dir + "/k.csv");
+    CHECK_EQUAL_TEXT(0, again.status, again.out.c_str());
+    const std::string cal = file_text(dir + "/cal.csv");
+    CHECK(cal.find("pendulum,dyna,2,") != std::string::npos);
+    STRCMP_EQUAL(cal.c_str(), file_text(dir + "/k.csv").c_str());
 }
 
 TEST(LearnRunCli, progress_every_zero_gives_a_line_per_test_trial_and_quiet_gives_none) {
