@@ -50,6 +50,13 @@ std::string sarsa_batch(const std::string& csv, const std::string& extra) {
     return "run --task pendulum --algo sarsa --max-time 6 --seed 7 --table-bits 16 --quiet --csv " + csv + " " + extra;
 }
 
+// `learn ARGS` fails and its output names the error.
+void check_named_error(const std::string& args, const char* error) {
+    const auto r = run_program("learn", args);
+    CHECK(r.status != 0);
+    CHECK_TEXT(r.out.find(error) != std::string::npos, r.out.c_str());
+}
+
 }  // namespace
 
 TEST_GROUP(LearnRunCli) {
@@ -103,14 +110,10 @@ TEST(LearnRunCli, a_bad_planning_start_is_a_named_error_that_lists_every_choice)
 TEST(LearnRunCli, what_test_trials_feed_the_model_is_checked_before_anything_runs) {
     if (!have_program("learn")) return;
     const std::string run = "run --task pendulum --algo dyna --runs 1 --max-time 1 --csv " + dir + "/none.csv ";
-    auto r = run_program("learn", run + "--model-from-tests some");
-    CHECK(r.status != 0);
-    CHECK_TEXT(r.out.find("--model-from-tests must be 'none', 'starts' or 'all' (got 'some')") != std::string::npos,
-               r.out.c_str());
-    r = run_program("learn", run + "--model-from-tests starts --model-without-learning-transitions");
-    CHECK(r.status != 0);
-    CHECK_TEXT(r.out.find("--model-without-learning-transitions needs --model-from-tests all") != std::string::npos,
-               r.out.c_str());
+    check_named_error(run + "--model-from-tests some",
+                      "--model-from-tests must be 'none', 'starts' or 'all' (got 'some')");
+    check_named_error(run + "--model-from-tests starts --model-without-learning-transitions",
+                      "--model-without-learning-transitions needs --model-from-tests all");
     CHECK(access((dir + "/none.csv").c_str(), F_OK) != 0);
 }
 
@@ -154,16 +157,9 @@ TEST(LearnRunCli, the_csv_is_the_same_whatever_the_number_of_jobs) {
 TEST(LearnRunCli, a_calibration_that_cannot_apply_is_a_named_error_before_anything_runs) {
     if (!have_program("learn")) return;
     const std::string run = "run --task pendulum --algo dyna --runs 1 --max-time 1 --csv " + dir + "/none.csv ";
-    auto r = run_program("learn", run + "--calibrate guess");
-    CHECK(r.status != 0);
-    CHECK_TEXT(r.out.find("--calibrate must be 'random-model' or 'realtime-run' (got 'guess')") != std::string::npos,
-               r.out.c_str());
-    r = run_program("learn", run + "--calibrate realtime-run --lockstep 100");
-    CHECK(r.status != 0);
-    CHECK_TEXT(r.out.find("not with --lockstep K or --realtime") != std::string::npos, r.out.c_str());
-    r = run_program("learn", run + "--calibrate realtime-run --single-threaded");
-    CHECK(r.status != 0);
-    CHECK_TEXT(r.out.find("--single-threaded has no real-time mode") != std::string::npos, r.out.c_str());
+    check_named_error(run + "--calibrate guess", "--calibrate must be 'random-model' or 'realtime-run' (got 'guess')");
+    check_named_error(run + "--calibrate realtime-run --lockstep 100", "not with --lockstep K or --realtime");
+    check_named_error(run + "--calibrate realtime-run --single-threaded", "--single-threaded has no real-time mode");
     CHECK(access((dir + "/none.csv").c_str(), F_OK) != 0);
 }
 
