@@ -128,6 +128,9 @@ constexpr Choice<PlanStart> kStarts[] = {{"experienced", PlanStart::experienced_
                                          {"current", PlanStart::current_state},
                                          {"random", PlanStart::random_experienced},
                                          {"task", PlanStart::task_start}};
+enum class Calibration { random_model, realtime_run };  // how --realtime-equivalent measures K
+constexpr Choice<Calibration> kCalibrations[] = {{"random-model", Calibration::random_model},
+                                                 {"realtime-run", Calibration::realtime_run}};
 constexpr Choice<OutOfRange> kOutOfRange[] = {
     {"plan-on", OutOfRange::plan_on}, {"end", OutOfRange::end_episode}, {"terminal", OutOfRange::terminal}};
 
@@ -158,11 +161,11 @@ std::string check() {
                "--perfect-model or --model sogp";
     if (!(opts.plan_alpha_scale >= 0 && opts.plan_alpha_scale <= 1)) return "--plan-alpha-scale must be in [0, 1]";
     if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
-    if (opts.calibrate != "random-model" && opts.calibrate != "realtime-run")
-        return "--calibrate must be 'random-model' or 'realtime-run' (got '" + opts.calibrate + "')";
-    if (opts.calibrate == "realtime-run" && (opts.lockstep >= 0 || opts.realtime))
+    Calibration calibration = Calibration::random_model;
+    if (std::string e = choose("--calibrate", opts.calibrate, kCalibrations, calibration); !e.empty()) return e;
+    if (calibration == Calibration::realtime_run && (opts.lockstep >= 0 || opts.realtime))
         return "--calibrate chooses the K of --realtime-equivalent: not with --lockstep K or --realtime";
-    if (opts.calibrate == "realtime-run" && opts.single_threaded)
+    if (calibration == Calibration::realtime_run && opts.single_threaded)
         return "--calibrate realtime-run needs planning threads: --single-threaded has no real-time mode";
     if (opts.episode_steps < 0) return "--plan-episode-steps must be >= 0 (0: the task's trial length)";
     if (std::string e = choose("--plan-out-of-range", opts.out_of_range, kOutOfRange, scratch.out_of_range);
@@ -310,11 +313,13 @@ private:
 // --calibrate realtime-run: one real-time run of this configuration (learning trials paced at the
 // control period, the planners free) over the run budget, on a seed of its own; K = the planning
 // steps it made per learning step. Its model grows as in a learning run, which the random-action
-// model does not (docs/RESULTS.md: that calibration's K is 0.68-1.11x a real-time run's). Real time
+// model does not (docs/RESULTS.md: that calibration's K is 0.73-0.99x a real-time run's). Real time
 // is not reproducible, so neither is this K: it is printed, for --lockstep K to repeat the runs.
 uint64_t measure_realtime_k(const RunContext& ctx) {
     const uint64_t seed = learner::run_seed(ctx.base_seed, -1);  // no run's seed (runs count from 0)
-    const RunContext cal{ctx.task, ctx.problem, ctx.env, ctx.table_size, -1, seed, ctx.max_time_s, ctx.base_seed};
+    RunContext cal = ctx;
+    cal.run_index = -1;
+    cal.seed = seed;
     DynaConfig c = config_for(cal);
     c.timing = PlanTiming::free;
     std::printf("[%s dyna] calibrating: one real-time run of %.0f s learning time (%d planning thread%s)...\n",
@@ -345,7 +350,9 @@ uint64_t measure_realtime_k(const RunContext& ctx) {
 uint64_t k_for(const RunContext& ctx, const DynaConfig& cfg) {
     if (opts.lockstep >= 0) return static_cast<uint64_t>(opts.lockstep);
     if (opts.realtime) return 0;
-    if (opts.calibrate == "realtime-run")
+    Calibration calibration = Calibration::random_model;
+    choose("--calibrate", opts.calibrate, kCalibrations, calibration);  // validated by check()
+    if (calibration == Calibration::realtime_run)
         return calibrated_k(ctx, "dyna-realtime-run", [&] { return measure_realtime_k(ctx); });
     return realtime_equivalent_k(
         ctx, "dyna", opts.calibrate_size, [&](long size) { return measure_rate(ctx, cfg, size); },
