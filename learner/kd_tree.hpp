@@ -105,6 +105,9 @@ private:
     uint32_t n_ = 0;
 };
 
+// How KdTree::choose_search decides (LwrConfig::search, `learn bench-planning --knn-search`).
+enum class KnnSearch : uint8_t { automatic, scan, walk };
+
 template <int DIM>
 class KdTree {
 public:
@@ -131,9 +134,12 @@ public:
     // the tree's own points as queries, examines more than kScanFraction of the points: in a
     // small tree, k neighbours lie in most of the leaves, and a leaf visit costs more than a
     // scanned point. Depends on the points alone, so a lockstep run stays deterministic.
-    // period as for knn_periodic (nullptr: none). Returns the verdict.
-    bool choose_search(int k, float eps, const float* period) noexcept {
+    // period as for knn_periodic (nullptr: none). how: that verdict (automatic), or one way
+    // forced, to measure where the two cost the same (a scan only up to kScanLimit points).
+    // Returns the verdict.
+    bool choose_search(int k, float eps, const float* period, KnnSearch how = KnnSearch::automatic) noexcept {
         scan_ = false;
+        walk_fraction_ = -1.0;
         const std::size_t n = data_.n;
         if (n == 0 || n > kScanLimit || k <= 0 || k > kMaxK) return false;
         constexpr std::size_t kProbes = 8;
@@ -146,10 +152,14 @@ public:
             w.visit(index_.root_node, w.root_bound);
             examined += w.examined;
         }
-        scan_ = static_cast<double>(examined) > kScanFraction * static_cast<double>(kProbes * n);
+        walk_fraction_ = static_cast<double>(examined) / static_cast<double>(kProbes * n);
+        scan_ = how == KnnSearch::automatic ? walk_fraction_ > kScanFraction : how == KnnSearch::scan;
         return scan_;
     }
     bool scans() const noexcept { return scan_; }
+    // The fraction of the points choose_search's probe walks examined; -1 when it did not probe
+    // (a tree past kScanLimit, or k out of range).
+    double walk_fraction() const noexcept { return walk_fraction_; }
 
     // Euclidean k nearest of q (sorted ascending, squared distances). eps: approximate search,
     // every reported distance² is within (1 + eps) of the true one (nanoflann prunes on squared
@@ -185,10 +195,13 @@ public:
 
     static constexpr int kMaxK = 64;
     // Trees of at most this many points may be scanned whole instead of searched (choose_search).
-    // The fraction is where the two ways cost the same instructions per planning update on the
-    // four tasks (docs/RESULTS.md, "Small trees scanned whole").
+    // The fraction is where the two ways plan equally fast on the four tasks' models, measured
+    // with `make bench-knn-search` since the scan's selection lost its mispredicted branches
+    // (docs/RESULTS.md, "The scan's threshold measured again"): the scan is the faster above
+    // 0.07-0.10 of the points examined, by task, and at 0.10 almost no tree that walks faster
+    // is scanned.
     static constexpr std::size_t kScanLimit = 4096;
-    static constexpr double kScanFraction = 0.15;
+    static constexpr double kScanFraction = 0.10;
 
     // Merge sorted (b) into sorted (a, size na, capacity k): union by index, smaller distance.
     // Returns the new size of a.
@@ -634,6 +647,7 @@ private:
     std::vector<float> axes_;    // the points again, axis-major (the walk and the scan)
     std::size_t axis_stride_ = 0;
     bool scan_ = false;  // choose_search's verdict
+    double walk_fraction_ = -1.0;
 };
 
 }  // namespace rtdyna::learner

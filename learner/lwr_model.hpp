@@ -46,6 +46,9 @@ struct LwrConfig {
     // The dynamics and termination are fitted linearly either way.
     enum class RewardFit : uint8_t { linear, quadratic };
     RewardFit reward_fit = RewardFit::linear;
+    // How each tree answers kNN queries: KdTree::choose_search's verdict (the default), or the
+    // scan or the walk forced, a diagnostic that measures where the two cost the same.
+    KnnSearch search = KnnSearch::automatic;
     static constexpr int kMaxReaders = 64;
 };
 
@@ -120,7 +123,7 @@ public:
             const auto& rows_a = rows[static_cast<std::size_t>(a)];
             if (rows_a.empty()) continue;
             auto tree = std::make_unique<Tree>(store_.input(0), rows_a.size(), TransitionStore::kStride, cfg_.leaf_size, rows_a.data());
-            tree->choose_search(K, cfg_.eps, space_.period.data());
+            tree->choose_search(K, cfg_.eps, space_.period.data(), cfg_.search);
             next->trees[static_cast<std::size_t>(a)] = std::move(tree);
         }
         Snapshot* old = current_.exchange(next, std::memory_order_seq_cst);
@@ -139,6 +142,29 @@ public:
     TransitionStore& store() noexcept override { return store_; }
     const TransitionStore& store() const noexcept override { return store_; }
     const LwrConfig& config() const noexcept { return cfg_; }
+    // The published trees and how they search (choose_search). Writer thread, or once nothing
+    // publishes any more (benchmarks).
+    struct SearchSummary {
+        int trees = 0, scanned = 0;
+        std::size_t points = 0;
+        double walk_fraction = -1;  // mean over the trees that were probed; -1: none was
+    };
+    SearchSummary search_summary() const noexcept {
+        SearchSummary out;
+        const Snapshot* cur = current_.load();
+        if (!cur) return out;
+        double f = 0;
+        int probed = 0;
+        for (const auto& t : cur->trees) {
+            if (!t) continue;
+            ++out.trees;
+            out.points += t->size();
+            if (t->scans()) ++out.scanned;
+            if (t->walk_fraction() >= 0) { f += t->walk_fraction(); ++probed; }
+        }
+        if (probed) out.walk_fraction = f / probed;
+        return out;
+    }
     // Trees alive right now (published + retired but still pinned): the test of the bound P + 1.
     std::size_t live_snapshots() const noexcept { return retired_.size() + (current_.load() ? 1 : 0); }
 

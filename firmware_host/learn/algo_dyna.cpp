@@ -75,6 +75,7 @@ struct Opts {
     double eps = 0.5;
     std::string knn_distance = "periodic";
     std::string reward_fit = "linear";
+    std::string knn_search = "automatic";
     double plan_alpha_scale = 0.1;  // Section VI: planning alpha = agent alpha / 10
     bool plan_in_tests = false;
     std::string model_from_tests = "none";
@@ -155,7 +156,8 @@ std::string check() {
         return "--threads must be in [1, 32] (got " + std::to_string(opts.threads) + ")";
     if (opts.capacity < 100) return "--model-capacity must be >= 100";
     if (!(opts.eps >= 0)) return "--knn-eps must be >= 0";
-    if (std::string e = set_lwr_options(opts.knn_distance, opts.reward_fit, scratch.lwr); !e.empty()) return e;
+    if (std::string e = set_lwr_options(opts.knn_distance, opts.reward_fit, scratch.lwr, opts.knn_search); !e.empty())
+        return e;
     if (opts.reward_fit == "quadratic" && (opts.known_reward || opts.perfect_model || opts.model == "sogp"))
         return "--reward-fit quadratic refits the LWR model's learned reward: not with --known-reward, "
                "--perfect-model or --model sogp";
@@ -197,7 +199,7 @@ DynaConfig config_for(const RunContext& ctx) {
     c.seed = ctx.seed ^ 0xD1B54A32D192ED03ull;
     c.lwr.capacity = static_cast<std::size_t>(opts.capacity);
     c.lwr.eps = static_cast<float>(opts.eps);
-    set_lwr_options(opts.knn_distance, opts.reward_fit, c.lwr);  // validated by check()
+    set_lwr_options(opts.knn_distance, opts.reward_fit, c.lwr, opts.knn_search);  // validated by check()
     c.alpha_scale = opts.plan_alpha_scale;
     c.plan_in_test_trials = opts.plan_in_tests;
     choose("--model-from-tests", opts.model_from_tests, kTestTrialDataNames, c.test_trial_data);
@@ -473,6 +475,12 @@ void add_options(CLI::App& run) {
                    "extra regressors; not the paper's)")
         ->group(g)
         ->capture_default_str();
+    run.add_option("--knn-search", opts.knn_search,
+                   "dyna: how each kd-tree finds neighbours: automatic (scan a small tree whole when its walk "
+                   "would examine more than a set fraction of the points), scan (trees of up to " +
+                       std::to_string(learner::KdTree<2>::kScanLimit) + " points) or walk; a diagnostic")
+        ->group(g)
+        ->capture_default_str();
     run.add_option("--cpus", opts.cpus, "dyna: pin planner i to cpus[i % n], e.g. 1 or 0,1")->group(g);
 
     // `learn bench-planning`, attached to the program through `run`'s parent.
@@ -491,6 +499,10 @@ void add_options(CLI::App& run) {
     b->add_option("--knn-distance", bench_opts.knn_distance, "neighbour distance on angles: periodic or plain")
         ->capture_default_str();
     b->add_option("--reward-fit", bench_opts.reward_fit, "LWR fit of the reward: linear or quadratic")
+        ->capture_default_str();
+    b->add_option("--knn-search", bench_opts.knn_search,
+                  "how each kd-tree finds neighbours: automatic, scan (trees of up to " +
+                      std::to_string(learner::KdTree<2>::kScanLimit) + " points) or walk")
         ->capture_default_str();
     b->add_option("--json", bench_opts.json, "write the figures as JSON");
     b->callback([] {

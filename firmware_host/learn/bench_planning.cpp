@@ -62,6 +62,9 @@ namespace {
 
 struct Split {
     double knn_us = 0, predict_us = 0, q_us = 0;
+    int trees = 0, scanned = 0;  // the published trees, and those that scan (KdTree::choose_search)
+    std::size_t points = 0;
+    double walk_fraction = -1;   // of the points the probe walks examined, mean over the trees
 };
 
 // Times kNN alone, the whole prediction, and the whole planning step on the same queries.
@@ -70,6 +73,11 @@ Split measure_split(Model& model, const Problem& p, WeightTable& table, uint64_t
     Split out;
     auto* lwr = dynamic_cast<LwrModel<S, A>*>(&model);
     if (!lwr) return out;
+    const auto ss = lwr->search_summary();
+    out.trees = ss.trees;
+    out.scanned = ss.scanned;
+    out.points = ss.points;
+    out.walk_fraction = ss.walk_fraction;
     // Queries: the (s, a) of a planner's own trajectories (its distribution, not the data's).
     auto base = model.make_reader();
     auto* rd = dynamic_cast<typename LwrModel<S, A>::ReaderType*>(base.get());
@@ -168,7 +176,7 @@ int bench_planning_command(const BenchPlanningOptions& o) {
         return 2;
     }
     DynaConfig cfg;
-    if (const std::string e = set_lwr_options(o.knn_distance, o.reward_fit, cfg.lwr); !e.empty()) {
+    if (const std::string e = set_lwr_options(o.knn_distance, o.reward_fit, cfg.lwr, o.knn_search); !e.empty()) {
         std::fprintf(stderr, "learn bench-planning: %s\n", e.c_str());
         return 2;
     }
@@ -241,6 +249,11 @@ int bench_planning_command(const BenchPlanningOptions& o) {
                 o.task.c_str(), o.model_size, o.threads, ups, ups_cpu, sp.knn_us, regression_us, q_us, step_us,
                 static_cast<unsigned long long>(episodes), static_cast<unsigned long long>(unreliable),
                 static_cast<unsigned long long>(failed), fill_s);
+    if (sp.trees > 0)
+        std::printf("%-15s kNN search (%s): %d trees of %zu points on average, %d scanned whole; the probe walks "
+                    "examined %.3f of the points (automatic scans above %.2f)\n",
+                    "", o.knn_search.c_str(), sp.trees, sp.points / static_cast<std::size_t>(sp.trees), sp.scanned,
+                    sp.walk_fraction, KdTree<2>::kScanFraction);
     if (!o.json.empty()) {
         std::FILE* f = std::fopen(o.json.c_str(), "w");
         if (!f) {
@@ -251,10 +264,12 @@ int bench_planning_command(const BenchPlanningOptions& o) {
                      "{\"task\": \"%s\", \"model_size\": %ld, \"threads\": %d, \"updates_per_s\": %.1f, "
                      "\"updates_per_cpu_s\": %.1f, \"steps_per_s\": %.1f, \"knn_us\": %.4f, \"regression_us\": %.4f, "
                      "\"q_update_us\": %.4f, \"step_us\": %.4f, \"eps\": %g, \"neighbours\": %d, "
-                     "\"unreliable_fraction\": %.5f, \"seconds\": %.2f}\n",
+                     "\"unreliable_fraction\": %.5f, \"seconds\": %.2f, \"knn_search\": \"%s\", \"trees\": %d, "
+                     "\"trees_scanned\": %d, \"walk_fraction\": %.4f}\n",
                      o.task.c_str(), o.model_size, o.threads, ups, ups_cpu, static_cast<double>(steps) / wall,
                      sp.knn_us, regression_us, q_us, step_us, o.eps, model->neighbours(),
-                     steps ? static_cast<double>(unreliable) / static_cast<double>(steps) : 0.0, wall);
+                     steps ? static_cast<double>(unreliable) / static_cast<double>(steps) : 0.0, wall,
+                     o.knn_search.c_str(), sp.trees, sp.scanned, sp.walk_fraction);
         std::fclose(f);
     }
     return 0;

@@ -18,6 +18,7 @@ struct BenchPlanningOptions {
     long leaf_size = 12;       // kd-tree leaf size
     std::string knn_distance = "periodic";  // periodic | plain (LwrConfig::periodic_distance)
     std::string reward_fit = "linear";      // linear | quadratic (LwrConfig::reward_fit)
+    std::string knn_search = "automatic";   // automatic | scan | walk (LwrConfig::search)
     uint64_t seed = 1;
     std::string json;
 };

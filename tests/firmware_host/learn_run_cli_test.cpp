@@ -107,6 +107,15 @@ TEST(LearnRunCli, a_bad_planning_start_is_a_named_error_that_lists_every_choice)
                r.out.c_str());
 }
 
+TEST(LearnRunCli, a_bad_knn_search_is_a_named_error_in_run_and_in_bench_planning) {
+    if (!have_program("learn")) return;
+    const char* error = "--knn-search must be 'automatic', 'scan' or 'walk' (got 'tree')";
+    check_named_error("run --task pendulum --algo dyna --runs 1 --max-time 1 --csv " + dir + "/none.csv --knn-search tree",
+                      error);
+    CHECK(access((dir + "/none.csv").c_str(), F_OK) != 0);
+    check_named_error("bench-planning --task pendulum --model-size 100 --seconds 0.1 --knn-search tree", error);
+}
+
 TEST(LearnRunCli, what_test_trials_feed_the_model_is_checked_before_anything_runs) {
     if (!have_program("learn")) return;
     const std::string run = "run --task pendulum --algo dyna --runs 1 --max-time 1 --csv " + dir + "/none.csv ";

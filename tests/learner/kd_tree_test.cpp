@@ -10,6 +10,7 @@
 #include <CppUTest/TestHarness.h>
 
 using rtdyna::learner::KdTree;
+using rtdyna::learner::KnnSearch;
 
 namespace {
 constexpr std::size_t kStride = 8;
@@ -180,6 +181,35 @@ TEST(KdTree, the_search_is_chosen_from_the_points_scan_when_small_tree_search_wh
     const auto many = random_points(huge, 4, 33);
     KdTree<4> d(many.data(), static_cast<std::size_t>(huge), kStride);
     CHECK_FALSE(d.choose_search(64, 0.5f, two_periodic));
+}
+
+TEST(KdTree, a_forced_search_overrides_the_verdict_and_finds_the_same_neighbours_as_the_chosen_one) {
+    const float two_periodic[8] = {1.0f, 0, 1.0f};
+    const auto pts = random_points(300, 4, 34);
+    KdTree<4> chosen(pts.data(), 300, kStride), walked(pts.data(), 300, kStride);
+    CHECK(chosen.choose_search(24, 0.0f, two_periodic));
+    CHECK_FALSE(walked.choose_search(24, 0.0f, two_periodic, KnnSearch::walk));
+    CHECK_FALSE(walked.scans());
+    // The probe ran either way: its fraction is the automatic verdict's ground.
+    CHECK(chosen.walk_fraction() > KdTree<4>::kScanFraction && chosen.walk_fraction() <= 1.0);
+    DOUBLES_EQUAL(chosen.walk_fraction(), walked.walk_fraction(), 0.0);
+    for (int p = 0; p < 300; p += 37) {
+        const float* q = &pts[static_cast<std::size_t>(p) * kStride];
+        uint32_t ia[64], ib[64];
+        float da[64], db[64];
+        CHECK_EQUAL(24, chosen.knn_periodic(q, 24, 0.0f, two_periodic, ia, da));
+        CHECK_EQUAL(24, walked.knn_periodic(q, 24, 0.0f, two_periodic, ib, db));
+        for (int i = 0; i < 24; ++i) DOUBLES_EQUAL(da[i], db[i], 1e-6);  // exact both ways
+    }
+    const auto large = random_points(4000, 2, 32);
+    KdTree<2> c(large.data(), 4000, kStride);
+    CHECK(c.choose_search(12, 0.5f, nullptr, KnnSearch::scan));
+    CHECK(c.walk_fraction() < KdTree<2>::kScanFraction);  // automatic would have walked it
+    const int huge = static_cast<int>(KdTree<4>::kScanLimit) + 1;  // past the scan's buffers
+    const auto many = random_points(huge, 4, 33);
+    KdTree<4> d(many.data(), static_cast<std::size_t>(huge), kStride);
+    CHECK_FALSE(d.choose_search(24, 0.5f, two_periodic, KnnSearch::scan));
+    DOUBLES_EQUAL(-1.0, d.walk_fraction(), 0.0);
 }
 
 TEST(KdTree, a_scanned_search_allocates_nothing) {
