@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The kd-trees' two ways of finding neighbours against each other (see toolchain/bench-knn-search.mk).
-# Usage: bench_knn_search.sh BUILD_DIR   (env: CASES "task:size ...", ROUNDS, SECONDS_EACH)
+# Usage: bench_knn_search.sh BUILD_DIR   (env: CASES "task:size ...", ROUNDS, SECONDS_EACH,
+# OUT_DIR: the JSON folder, default BUILD_DIR/bench/knn-search; the table goes to OUT_DIR.txt)
 set -euo pipefail
 build=$1
 learn=$build/bin/learn
-out=$build/bench/knn-search
+out=${OUT_DIR:-$build/bench/knn-search}
 mkdir -p "$out"
 cases=${CASES:-pendulum:300 pendulum:600 pendulum:1500 twolink:4000 twolink:8000 twolink:14000 twolink:20000 cartdoublepole:1200 cartdoublepole:2400 cartdoublepole:4800 cartpole:1200 cartpole:2400 cartpole:6000}
 rounds=${ROUNDS:-2}
@@ -53,4 +54,4 @@ EOF
     "ratio" faster automatic "auto/s" "/best"
   printf "%s\n" "${rows[@]}"
   echo "($wall s wall; JSON in $out)"
-} | tee "$build/bench/knn-search.txt"
+} | tee "$out.txt"
