@@ -14,7 +14,7 @@ secs=${SECONDS_EACH:-3}
 field() { sed -E "s/.*\"$2\": \"?([a-z]+|-?[0-9.eE+-]+)\"?.*/\1/" "$1"; }
 start=$(date +%s)
 load0=$(cut -d' ' -f1 /proc/loadavg)
-# The rounds alternate the two ways so that the machine's drift falls on both alike.
+# Each round runs the three ways one after another, so that the machine's drift falls on all alike.
 for r in $(seq 1 "$rounds"); do
   for c in $cases; do
     t=${c%%:*}; n=${c##*:}
