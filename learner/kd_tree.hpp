@@ -484,7 +484,13 @@ private:
             live[nl] = static_cast<uint16_t>(b);
             nl += block_min[b] <= tau ? 1 : 0;
         }
+        // narrow() reads dist and block_min of the live blocks and live[0, nl), all written above.
+        // Where GCC does not inline it (the sanitizer builds) it cannot see that and warns that
+        // the arrays may be uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
         const unsigned within = narrow(dist, block_min, live, nl, static_cast<unsigned>(want), tau);
+#pragma GCC diagnostic pop
         if (within >= want && within <= kMaxRanked) {
             uint64_t ranked[kMaxRanked];
             std::size_t nr = 0;
