@@ -52,6 +52,13 @@ struct LwrConfig {
     static constexpr int kMaxReaders = 64;
 };
 
+// How a model's published trees search (KdTree::choose_search), for benchmarks.
+struct KnnSearchSummary {
+    int trees = 0, scanned = 0;
+    std::size_t points = 0;     // over all the trees
+    double walk_fraction = -1;  // mean over the trees that were probed; -1: none was
+};
+
 // Builds the model for a problem's dimensions. nullptr with `error` set for an unsupported shape
 // (supported: the four tasks' (dim S, dim A) = (2,1), (4,2), (6,1), (4,1), and (1,1) for tests).
 std::unique_ptr<Model> make_lwr_model(const Problem& p, const LwrConfig& cfg, std::string* error = nullptr);
@@ -142,15 +149,10 @@ public:
     TransitionStore& store() noexcept override { return store_; }
     const TransitionStore& store() const noexcept override { return store_; }
     const LwrConfig& config() const noexcept { return cfg_; }
-    // The published trees and how they search (choose_search). Writer thread, or once nothing
-    // publishes any more (benchmarks).
-    struct SearchSummary {
-        int trees = 0, scanned = 0;
-        std::size_t points = 0;
-        double walk_fraction = -1;  // mean over the trees that were probed; -1: none was
-    };
-    SearchSummary search_summary() const noexcept {
-        SearchSummary out;
+    // The published trees and how they search. Writer thread, or once nothing publishes any more
+    // (benchmarks).
+    KnnSearchSummary search_summary() const noexcept {
+        KnnSearchSummary out;
         const Snapshot* cur = current_.load();
         if (!cur) return out;
         double f = 0;

@@ -26,6 +26,7 @@
 
 #include "firmware_host/learn/algo_registry.hpp"
 #include "firmware_host/learn/bench_planning.hpp"
+#include "firmware_host/learn/choice.hpp"
 #include "firmware_host/learn/commands.hpp"
 #include "firmware_host/learn/lwr_options.hpp"
 #include "firmware_host/learn/realtime_equivalent.hpp"
@@ -102,25 +103,6 @@ void sync_shared() {
     flag("--realtime-equivalent", opts.realtime_equivalent);
 }
 
-// A choice flag's names and values, listed once: check() validates with it, config_for() reads
-// it. Empty on success, else the error naming every choice; out is left unchanged then.
-template <class E>
-struct Choice {
-    const char* name;
-    E value;
-};
-template <class C, std::size_t N, class E>
-std::string choose(const char* flag, const std::string& text, const C (&choices)[N], E& out) {
-    for (const auto& c : choices)
-        if (text == c.name) {
-            out = c.value;
-            return {};
-        }
-    std::string names;
-    for (std::size_t i = 0; i < N; ++i)
-        names += std::string(i == 0 ? "" : i + 1 == N ? " or " : ", ") + "'" + choices[i].name + "'";
-    return std::string(flag) + " must be " + names + " (got '" + text + "')";
-}
 constexpr Choice<Readout> kReadouts[] = {{"stochastic", Readout::stochastic},
                                          {"mean", Readout::mean},
                                          {"mean-drawn-termination", Readout::mean_drawn_termination},
@@ -475,10 +457,10 @@ void add_options(CLI::App& run) {
                    "extra regressors; not the paper's)")
         ->group(g)
         ->capture_default_str();
+    const std::string forced_scan = "scan (trees of up to " + std::to_string(learner::KdTree<2>::kScanLimit) + " points)";
     run.add_option("--knn-search", opts.knn_search,
                    "dyna: how each kd-tree finds neighbours: automatic (scan a small tree whole when its walk "
-                   "would examine more than a set fraction of the points), scan (trees of up to " +
-                       std::to_string(learner::KdTree<2>::kScanLimit) + " points) or walk; a diagnostic")
+                   "would examine more than a set fraction of the points), " + forced_scan + " or walk; a diagnostic")
         ->group(g)
         ->capture_default_str();
     run.add_option("--cpus", opts.cpus, "dyna: pin planner i to cpus[i % n], e.g. 1 or 0,1")->group(g);
@@ -501,8 +483,7 @@ void add_options(CLI::App& run) {
     b->add_option("--reward-fit", bench_opts.reward_fit, "LWR fit of the reward: linear or quadratic")
         ->capture_default_str();
     b->add_option("--knn-search", bench_opts.knn_search,
-                  "how each kd-tree finds neighbours: automatic, scan (trees of up to " +
-                      std::to_string(learner::KdTree<2>::kScanLimit) + " points) or walk")
+                  "how each kd-tree finds neighbours: automatic, " + forced_scan + " or walk")
         ->capture_default_str();
     b->add_option("--json", bench_opts.json, "write the figures as JSON");
     b->callback([] {

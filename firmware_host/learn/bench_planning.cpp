@@ -62,9 +62,7 @@ namespace {
 
 struct Split {
     double knn_us = 0, predict_us = 0, q_us = 0;
-    int trees = 0, scanned = 0;  // the published trees, and those that scan (KdTree::choose_search)
-    std::size_t points = 0;
-    double walk_fraction = -1;   // of the points the probe walks examined, mean over the trees
+    KnnSearchSummary search;
 };
 
 // Times kNN alone, the whole prediction, and the whole planning step on the same queries.
@@ -73,11 +71,7 @@ Split measure_split(Model& model, const Problem& p, WeightTable& table, uint64_t
     Split out;
     auto* lwr = dynamic_cast<LwrModel<S, A>*>(&model);
     if (!lwr) return out;
-    const auto ss = lwr->search_summary();
-    out.trees = ss.trees;
-    out.scanned = ss.scanned;
-    out.points = ss.points;
-    out.walk_fraction = ss.walk_fraction;
+    out.search = lwr->search_summary();
     // Queries: the (s, a) of a planner's own trajectories (its distribution, not the data's).
     auto base = model.make_reader();
     auto* rd = dynamic_cast<typename LwrModel<S, A>::ReaderType*>(base.get());
@@ -249,11 +243,12 @@ int bench_planning_command(const BenchPlanningOptions& o) {
                 o.task.c_str(), o.model_size, o.threads, ups, ups_cpu, sp.knn_us, regression_us, q_us, step_us,
                 static_cast<unsigned long long>(episodes), static_cast<unsigned long long>(unreliable),
                 static_cast<unsigned long long>(failed), fill_s);
-    if (sp.trees > 0)
+    const KnnSearchSummary& ks = sp.search;
+    if (ks.trees > 0)
         std::printf("%-15s kNN search (%s): %d trees of %zu points on average, %d scanned whole; the probe walks "
                     "examined %.3f of the points (automatic scans above %.2f)\n",
-                    "", o.knn_search.c_str(), sp.trees, sp.points / static_cast<std::size_t>(sp.trees), sp.scanned,
-                    sp.walk_fraction, KdTree<2>::kScanFraction);
+                    "", o.knn_search.c_str(), ks.trees, ks.points / static_cast<std::size_t>(ks.trees), ks.scanned,
+                    ks.walk_fraction, KdTree<2>::kScanFraction);
     if (!o.json.empty()) {
         std::FILE* f = std::fopen(o.json.c_str(), "w");
         if (!f) {
@@ -269,7 +264,7 @@ int bench_planning_command(const BenchPlanningOptions& o) {
                      o.task.c_str(), o.model_size, o.threads, ups, ups_cpu, static_cast<double>(steps) / wall,
                      sp.knn_us, regression_us, q_us, step_us, o.eps, model->neighbours(),
                      steps ? static_cast<double>(unreliable) / static_cast<double>(steps) : 0.0, wall,
-                     o.knn_search.c_str(), sp.trees, sp.scanned, sp.walk_fraction);
+                     o.knn_search.c_str(), ks.trees, ks.scanned, ks.walk_fraction);
         std::fclose(f);
     }
     return 0;

@@ -1,20 +1,24 @@
 #include "firmware_host/learn/lwr_options.hpp"
 
+#include "firmware_host/learn/choice.hpp"
+
 namespace rtdyna::fw::learn {
+
+namespace {
+constexpr Choice<bool> kKnnDistances[] = {{"periodic", true}, {"plain", false}};
+constexpr Choice<learner::LwrConfig::RewardFit> kRewardFits[] = {{"linear", learner::LwrConfig::RewardFit::linear},
+                                                                 {"quadratic", learner::LwrConfig::RewardFit::quadratic}};
+constexpr Choice<learner::KnnSearch> kKnnSearches[] = {
+    {"automatic", learner::KnnSearch::automatic}, {"scan", learner::KnnSearch::scan}, {"walk", learner::KnnSearch::walk}};
+}  // namespace
 
 std::string set_lwr_options(const std::string& knn_distance, const std::string& reward_fit, learner::LwrConfig& c,
                             const std::string& knn_search) {
-    if (knn_distance != "periodic" && knn_distance != "plain")
-        return "--knn-distance must be 'periodic' or 'plain' (got '" + knn_distance + "')";
-    if (reward_fit != "linear" && reward_fit != "quadratic")
-        return "--reward-fit must be 'linear' or 'quadratic' (got '" + reward_fit + "')";
-    if (knn_search != "automatic" && knn_search != "scan" && knn_search != "walk")
-        return "--knn-search must be 'automatic', 'scan' or 'walk' (got '" + knn_search + "')";
-    c.search = knn_search == "scan"   ? learner::KnnSearch::scan
-               : knn_search == "walk" ? learner::KnnSearch::walk
-                                      : learner::KnnSearch::automatic;
-    c.periodic_distance = knn_distance == "periodic";
-    c.reward_fit = reward_fit == "quadratic" ? learner::LwrConfig::RewardFit::quadratic : learner::LwrConfig::RewardFit::linear;
+    learner::LwrConfig out = c;
+    if (std::string e = choose("--knn-distance", knn_distance, kKnnDistances, out.periodic_distance); !e.empty()) return e;
+    if (std::string e = choose("--reward-fit", reward_fit, kRewardFits, out.reward_fit); !e.empty()) return e;
+    if (std::string e = choose("--knn-search", knn_search, kKnnSearches, out.search); !e.empty()) return e;
+    c = out;
     return "";
 }
 
