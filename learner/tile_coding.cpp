@@ -1,6 +1,7 @@
 #include "learner/tile_coding.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -18,11 +19,14 @@ constexpr double kPi = 3.141592653589793238462643383279;
 constexpr double kMaxQuanta = 1e15;
 
 // splitmix64's finaliser: a bijective 64-bit mix with good avalanche.
+constexpr uint64_t kMix1 = 0xBF58476D1CE4E5B9ull, kMix2 = 0x94D049BB133111EBull;
 constexpr uint64_t mix64(uint64_t z) noexcept {
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z = (z ^ (z >> 30)) * kMix1;
+    z = (z ^ (z >> 27)) * kMix2;
     return z ^ (z >> 31);
 }
+// key(): each action's odd multiple of this is added before the last mix.
+constexpr uint64_t kActionStep = 0x9E3779B97F4A7C15ull;
 
 // One odd multiplier per state dimension, and one for the tiling (hash_coords).
 constexpr std::array<uint64_t, kMaxStateDim + 1> multipliers() noexcept {
@@ -119,7 +123,7 @@ uint64_t TileCoder::key(uint64_t h, int action) noexcept {
     // Each action hashed on its own. Adjacent weights per tile (h + action) read fewer cache
     // lines, but in a 10-run A/B on the cart-pole two runs of ten did not rise and two ended near
     // -6000, against none with this hash (docs/RESULTS.md, "The cheaper update in learning").
-    return mix64(h + 0x9E3779B97F4A7C15ull * static_cast<uint64_t>(action + 1));
+    return mix64(h + kActionStep * static_cast<uint64_t>(action + 1));
 }
 
 void TileCoder::keys(const StateVec& s, int action, std::array<uint64_t, kTilings>& out) const noexcept {
@@ -141,12 +145,86 @@ void TileCoder::features(const StateVec& s, int action, Features& out) const noe
 }
 
 void TileCoder::features_all(const StateVec& s, Features* out) const noexcept {
-    Ints q{}, c{};
+    // Same features as features() for each action, with fewer instructions (callgrind, on the
+    // cart-double-pole: 890 per call, against 3 400 a tiling at a time, a seventh of a planning
+    // update's): tiling t's coordinate in dimension d, floor((q_d - o_td) / 16) with the
+    // offset o_td in [0, 16), is floor(q_d / 16) when q_d mod 16 >= o_td and one less otherwise.
+    // So each dimension's term of hash_coords's sum takes one of two values, both computed once,
+    // and a tiling picks one per dimension; the sum is the same mod 2^64, so the keys are too.
+    static_assert(kMaxStateDim == 6, "one case per state dimension");
+    switch (dim_) {
+        case 1: return features_all<1>(s, out);
+        case 2: return features_all<2>(s, out);
+        case 3: return features_all<3>(s, out);
+        case 4: return features_all<4>(s, out);
+        case 5: return features_all<5>(s, out);
+        default: return features_all<6>(s, out);
+    }
+}
+
+namespace {
+// Four tilings at a time in features_all below (GCC/Clang vector extensions; x86-64-v3 has no
+// 64-bit vector product, and the compiler's from 32-bit ones still cost fewer instructions than
+// the same selection made a tiling at a time: 2 330 per call).
+typedef uint64_t U4 __attribute__((vector_size(4 * sizeof(uint64_t))));
+typedef int64_t I4 __attribute__((vector_size(4 * sizeof(int64_t))));
+typedef uint32_t W4 __attribute__((vector_size(4 * sizeof(uint32_t))));
+
+// mix64 on each lane. Passed by reference: by value a vector's ABI depends on -march (-Wpsabi).
+void mix64(const U4& in, U4& out) noexcept {
+    U4 z = in;
+    z = (z ^ (z >> 30)) * kMix1;
+    z = (z ^ (z >> 27)) * kMix2;
+    out = z ^ (z >> 31);
+}
+
+// The tiles2 offsets of coords(), (t (2d + 1)) mod kTilings.
+struct Offsets {
+    int64_t v[kMaxStateDim][kTilings];
+};
+constexpr Offsets offsets() noexcept {
+    Offsets o{};
+    for (int d = 0; d < kMaxStateDim; ++d)
+        for (int t = 0; t < kTilings; ++t) o.v[d][t] = (int64_t{t} * (2 * d + 1)) % kTilings;
+    return o;
+}
+alignas(32) constexpr Offsets kOffsets = offsets();
+}  // namespace
+
+template <int Dim>
+void TileCoder::features_all(const StateVec& s, Features* out) const noexcept {
+    static_assert(kTilings == 16, "the split below takes q mod kTilings");
+    Ints q{};
     quantise(s, q);
-    for (int t = 0; t < kTilings; ++t) {
-        coords(q, t, c);
-        const uint64_t h = hash_coords(t, c);
-        for (int a = 0; a < actions_; ++a) out[a].idx[static_cast<std::size_t>(t)] = finish(h, a);
+    U4 at[Dim], below[Dim];  // m_d times the coordinate when q_d mod 16 >= o_td, and when not
+    I4 rest[Dim];
+    for (int d = 0; d < Dim; ++d) {
+        const auto k = static_cast<std::size_t>(d);
+        const int64_t tile = q[k] >> 4;
+        int64_t prev = tile - 1;
+        if (wrap_tiles_[k] > 0 && prev < 0) prev += wrap_tiles_[k];  // as coords() wraps -1
+        at[d] = U4{} + kMultiplier[k] * static_cast<uint64_t>(tile);
+        below[d] = U4{} + kMultiplier[k] * static_cast<uint64_t>(prev);
+        rest[d] = I4{} + (q[k] & 15);
+    }
+    const uint64_t mt = kMultiplier[kMaxStateDim];
+    #pragma GCC unroll 4
+    for (int g = 0; g < kTilings / 4; ++g) {
+        const uint64_t t0 = 4 * static_cast<uint64_t>(g);
+        U4 h = U4{t0 + 1, t0 + 2, t0 + 3, t0 + 4} * mt;
+        #pragma GCC unroll 6
+        for (int d = 0; d < Dim; ++d) {
+            I4 offset;
+            std::memcpy(&offset, &kOffsets.v[d][4 * g], sizeof offset);
+            h += rest[d] >= offset ? at[d] : below[d];
+        }
+        mix64(h, h);
+        for (int a = 0; a < actions_; ++a) {
+            U4 k;
+            mix64(h + kActionStep * static_cast<uint64_t>(a + 1), k);  // key()
+            const W4 idx = __builtin_convertvector(k & mask_, W4);
+            std::memcpy(&out[a].idx[static_cast<std::size_t>(4 * g)], &idx, sizeof idx);
+        }
     }
 }
 

@@ -58,6 +58,8 @@ private:
     void coords(const Ints& q, int tiling, Ints& c) const noexcept;
     // Hash of everything but the action, and the final mix with the action.
     uint64_t hash_coords(int tiling, const Ints& c) const noexcept;
+    template <int Dim>
+    void features_all(const StateVec& s, Features* out) const noexcept;
     static uint64_t key(uint64_t h, int action) noexcept;
     uint32_t finish(uint64_t h, int action) const noexcept {
         return static_cast<uint32_t>(key(h, action) & mask_);

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "learner/lwr.hpp"
 #include "learner/lwr_model.hpp"
 #include "model_fixtures.hpp"
 #include "rt/alloc_guard.hpp"
@@ -93,6 +94,81 @@ TEST(Lwr, reproduces_a_linear_system_exactly_up_to_the_ridge) {
         CHECK(!p.terminal);
         CHECK(p.s_sd[0] < 1e-4);
     }
+}
+
+namespace {
+// Lwr<S, A>::fit on a linear system of S states and A action dimensions (every output a different
+// linear function of every input): the mean of each output at the query must be that function's
+// value. It reads each neighbour's row four neighbours at a time through transposes
+// (lwr.hpp), so an input or output in the wrong lane or column would show here.
+template <int S, int A>
+void check_linear_fit_in_dimensions() {
+    using L = Lwr<S, A>;
+    Problem p = testing::synthetic_problem(S);
+    p.action_dim = A;
+    p.action_count = A == 1 ? 3 : 9;
+    for (int a = 0; a < p.action_count; ++a)
+        p.actions[std::size_t(a)] = A == 1 ? ActionVec{a - 1.0, 0.0} : ActionVec{a % 3 - 1.0, a / 3 - 1.0};
+    p.action_lo = {-1.0, A == 1 ? 0.0 : -1.0};
+    p.action_hi = {1.0, A == 1 ? 0.0 : 1.0};
+    const ModelSpace space = ModelSpace::from(p);
+    TransitionStore store(space, 3000);
+    const auto coefficient = [](int out, int in) { return 0.01 * (1 + out) - 0.003 * in * (out % 3 == 0 ? 1 : -1); };
+    const auto step = [&](const StateVec& s, int a) {  // Δs (S of them) and r, as one linear map
+        std::array<double, S + 1> y{};
+        for (int o = 0; o <= S; ++o) {
+            y[std::size_t(o)] = 0.05 * o - 0.02;
+            for (int j = 0; j < S; ++j) y[std::size_t(o)] += coefficient(o, j) * s[std::size_t(j)];
+            for (int j = 0; j < A; ++j) y[std::size_t(o)] += coefficient(o, S + j) * p.actions[std::size_t(a)][std::size_t(j)];
+        }
+        return y;
+    };
+    Rng rng(41 + S + A);
+    const int n = 2000;
+    for (int i = 0; i < n; ++i) {
+        Transition t;
+        for (int j = 0; j < S; ++j) t.s[std::size_t(j)] = rng.uniform(-1, 1);
+        t.a = static_cast<int>(rng.below(static_cast<uint32_t>(p.action_count)));
+        const auto y = step(t.s, t.a);
+        for (int j = 0; j < S; ++j) t.s_next[std::size_t(j)] = t.s[std::size_t(j)] + y[std::size_t(j)];
+        t.r = y[S];
+        CHECK(store.append(t) == StoreError::ok);
+    }
+    for (int trial = 0; trial < 50; ++trial) {
+        StateVec s{};
+        for (int j = 0; j < S; ++j) s[std::size_t(j)] = rng.uniform(-0.7, 0.7);
+        const int a = static_cast<int>(rng.below(static_cast<uint32_t>(p.action_count)));
+        float q[kMaxModelInputDim];
+        space.input(s, a, q);
+        std::vector<std::pair<float, uint32_t>> by_distance;
+        for (uint32_t i = 0; i < uint32_t(n); ++i) {
+            float d2 = 0;
+            for (int j = 0; j < L::D; ++j) d2 += (store.input(i)[j] - q[j]) * (store.input(i)[j] - q[j]);
+            by_distance.push_back({d2, i});
+        }
+        std::sort(by_distance.begin(), by_distance.end());
+        uint32_t idx[L::K];
+        float d2[L::K];
+        for (int k = 0; k < L::K; ++k) {
+            idx[k] = by_distance[std::size_t(k)].second;
+            d2[k] = by_distance[std::size_t(k)].first;
+        }
+        typename L::Fit fit;
+        CHECK(L::fit(q, store, idx, d2, space.period.data(), 1e-9, fit) == PredictStatus::ok);
+        const auto truth = step(s, a);
+        for (int o = 0; o <= S; ++o) DOUBLES_EQUAL(truth[std::size_t(o)], fit.mean(o), 1e-5);
+        DOUBLES_EQUAL(0.0, fit.mean(S + 1), 1e-9);  // never terminal
+        for (int o = 0; o < L::O; ++o) CHECK(fit.var(o) < 1e-9);
+    }
+}
+}  // namespace
+
+TEST(Lwr, a_fit_reproduces_a_linear_system_in_every_output_for_each_tasks_dimensions) {
+    check_linear_fit_in_dimensions<1, 1>();
+    check_linear_fit_in_dimensions<2, 1>();  // pendulum
+    check_linear_fit_in_dimensions<4, 1>();  // cart-pole
+    check_linear_fit_in_dimensions<4, 2>();  // two-link
+    check_linear_fit_in_dimensions<6, 1>();  // cart-double-pole
 }
 
 TEST(Lwr, on_noisy_data_the_variance_estimate_is_close_to_the_noise_variance) {
