@@ -41,9 +41,11 @@ endif
 
 CXX      := $(CROSS)g++
 AR       := $(CROSS)ar
-# One -march for every translation unit: Eigen's fixed-size alignment depends on it.
+# One -march for every translation unit: Eigen's fixed-size alignment depends on it. So no call
+# crosses two vector ABIs, and -Wno-psabi silences GCC's warning that they differ (at
+# -march=x86-64 it stopped kd_tree.hpp's 8-lane blocks, which pass AVX-wide vectors by value).
 CPPFLAGS := -I. -isystem /usr/include/eigen3 -MMD -MP $(EXTRA_CPPFLAGS)
-CXXFLAGS := -std=$(CXXSTD) $(MARCH) -O2 -g -pthread -Wall -Wextra -Werror $(SANFLAGS) $(EXTRA_CXXFLAGS)
+CXXFLAGS := -std=$(CXXSTD) $(MARCH) -O2 -g -pthread -Wall -Wextra -Werror -Wno-psabi $(SANFLAGS) $(EXTRA_CXXFLAGS)
 LDFLAGS  := -pthread $(SANFLAGS) $(EXTRA_LDFLAGS)
 CPPUTEST_CFLAGS := $(shell pkg-config --cflags cpputest 2>/dev/null)
 CPPUTEST_LIBS   := -lCppUTestExt -lCppUTest
