@@ -36,6 +36,18 @@ constexpr std::array<uint64_t, kMaxStateDim + 1> multipliers() noexcept {
 }
 constexpr std::array<uint64_t, kMaxStateDim + 1> kMultiplier = multipliers();
 
+// tiles2 displacement: tiling t is shifted by t (2d + 1) quanta (mod kTilings) in dimension d.
+struct Offsets {
+    int64_t v[kMaxStateDim][kTilings];
+};
+constexpr Offsets offsets() noexcept {
+    Offsets o{};
+    for (int d = 0; d < kMaxStateDim; ++d)
+        for (int t = 0; t < kTilings; ++t) o.v[d][t] = (int64_t{t} * (2 * d + 1)) % kTilings;
+    return o;
+}
+alignas(32) constexpr Offsets kOffsets = offsets();
+
 constexpr int64_t pos_mod(int64_t a, int64_t b) noexcept {  // b > 0, result in [0, b)
     const int64_t r = a % b;
     return r < 0 ? r + b : r;
@@ -96,8 +108,7 @@ void TileCoder::coords(const Ints& q, int tiling, Ints& c) const noexcept {
     static_assert(kTilings == 16, "the shift below divides by kTilings");
     for (int d = 0; d < dim_; ++d) {
         const auto k = static_cast<std::size_t>(d);
-        // tiles2 displacement: tiling t is shifted by t * (2d + 1) quanta in dimension d.
-        const int64_t offset = (int64_t{tiling} * (2 * d + 1)) % kTilings;
+        const int64_t offset = kOffsets.v[k][tiling];
         // floor((q - offset) / 16): an arithmetic shift (defined for negatives since C++20).
         int64_t ci = (q[k] - offset) >> 4;
         // Periodic: q is in [0, 16 N) and offset in [0, 16), so ci is in [-1, N) and only -1
@@ -178,17 +189,6 @@ void mix64(const U4& in, U4& out) noexcept {
     out = z ^ (z >> 31);
 }
 
-// The tiles2 offsets of coords(), (t (2d + 1)) mod kTilings.
-struct Offsets {
-    int64_t v[kMaxStateDim][kTilings];
-};
-constexpr Offsets offsets() noexcept {
-    Offsets o{};
-    for (int d = 0; d < kMaxStateDim; ++d)
-        for (int t = 0; t < kTilings; ++t) o.v[d][t] = (int64_t{t} * (2 * d + 1)) % kTilings;
-    return o;
-}
-alignas(32) constexpr Offsets kOffsets = offsets();
 }  // namespace
 
 template <int Dim>
