@@ -12,6 +12,7 @@
 // intercept is not penalised, so constants are reproduced exactly.
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include <Eigen/Core>
 
@@ -53,6 +54,33 @@ struct Lwr {
         #pragma GCC unroll 8
         for (int g = 1; g < G; ++g) s += a[g] * b[g];
         return lanes(s);
+    }
+
+    // Rows r[0..3] to columns c[0..3] (c[j][l] = r[l][j]) for four-lane vectors of floats or
+    // doubles: two rounds of shuffles that stay within 128-bit halves first (unpck) and then
+    // swap halves (vperm2f128 for doubles on AVX), eight in all.
+    template <class V4T>
+    static void transpose4(const V4T (&r)[4], V4T (&c)[4]) noexcept {
+        const V4T t0 = __builtin_shufflevector(r[0], r[1], 0, 4, 2, 6), t1 = __builtin_shufflevector(r[0], r[1], 1, 5, 3, 7);
+        const V4T t2 = __builtin_shufflevector(r[2], r[3], 0, 4, 2, 6), t3 = __builtin_shufflevector(r[2], r[3], 1, 5, 3, 7);
+        c[0] = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
+        c[1] = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+        c[2] = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
+        c[3] = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
+    }
+    // Four rows of up to eight values (lo: the first four, hi: the rest) into lane l of group g
+    // of N columns: out[j][g][l] = row l's value j.
+    template <int N, class V4T>
+    static void columns(const V4T (&lo)[4], const V4T (&hi)[4], V4T (&out)[N][G], int g) noexcept {
+        V4T c[4];
+        transpose4(lo, c);
+        #pragma GCC unroll 4
+        for (int j = 0; j < 4 && j < N; ++j) out[j][g] = c[j];
+        if constexpr (N > 4) {
+            transpose4(hi, c);
+            #pragma GCC unroll 4
+            for (int j = 4; j < N; ++j) out[j][g] = c[j - 4];
+        }
     }
 
     // exp(x) for x in [-1, 0], four at a time: the weights' exp(-(d/h)²) always has d <= h.
@@ -103,15 +131,43 @@ struct Lwr {
         V4 Y[O][G];  // y_i = [Δs, r, t]_i (Eq. 11)
         V4 U[G];     // -(d_i/h)², in [-1, 0] since d2 is ascending
         F4 zf[D][G];  // z_i in single precision, as the inputs are stored
-        for (int i = 0; i < K; ++i) {
-            const int g = i / 4, l = i % 4;
-            U[g][l] = -static_cast<double>(d2[i]) * inv_h2;
-            const float* x = store.input(idx[i]);
-            #pragma GCC unroll 8
-            for (int j = 0; j < D; ++j) zf[j][g][l] = x[j] - q[j];
-            const double* y = store.output(idx[i]);
-            #pragma GCC unroll 8
-            for (int o = 0; o < O; ++o) Y[o][g][l] = y[o];
+        // Four neighbours at a time: the store pads every row to 8 floats and 8 doubles, so their
+        // rows load whole and transpose4 turns them into lanes (a lane at a time, the gather took
+        // 1 950 of a cart-double-pole planning step's 25 000 instructions; now about 900).
+        static_assert(TransitionStore::kStride == 8 && TransitionStore::kOutStride == 8 && D <= 8 && O <= 8,
+                      "rows of two four-lane vectors");
+        // Not `(j < 4 ? q_lo : q_hi)[j % 4] = q[j]`: GCC 12.2 with any of UBSan's integer checks
+        // (-fsanitize=shift, signed-integer-overflow, integer-divide-by-zero), at -O0 as at -O2,
+        // stores a subscript of that conditional lvalue into the wrong lane and drops others
+        // (q_hi came out {0, 0, 0, q[6]} for D = 7), so the sanitizer build fitted the wrong query.
+        F4 q_lo = {}, q_hi = {};
+        #pragma GCC unroll 8
+        for (int j = 0; j < D; ++j) {
+            if (j < 4) q_lo[j] = q[j];
+            else q_hi[j - 4] = q[j];
+        }
+        #pragma GCC unroll 8
+        for (int g = 0; g < G; ++g) {
+            F4 d4;
+            std::memcpy(&d4, d2 + 4 * g, sizeof d4);
+            U[g] = -__builtin_convertvector(d4, V4) * inv_h2;
+            F4 lo[4], hi[4] = {};
+            V4 y_lo[4], y_hi[4] = {};
+            #pragma GCC unroll 4
+            for (int l = 0; l < 4; ++l) {
+                const float* x = store.input(idx[4 * g + l]);
+                std::memcpy(&lo[l], x, sizeof lo[l]);
+                lo[l] -= q_lo;
+                if constexpr (D > 4) {
+                    std::memcpy(&hi[l], x + 4, sizeof hi[l]);
+                    hi[l] -= q_hi;
+                }
+                const double* y = store.output(idx[4 * g + l]);
+                std::memcpy(&y_lo[l], y, sizeof y_lo[l]);
+                if constexpr (O > 4) std::memcpy(&y_hi[l], y + 4, sizeof y_hi[l]);
+            }
+            columns(lo, hi, zf, g);
+            columns(y_lo, y_hi, Y, g);
         }
         // Periodic axes: the shorter way round, four neighbours at a time (a branch per
         // neighbour and axis cost more than the rest of the gather).
