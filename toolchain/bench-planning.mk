@@ -2,7 +2,8 @@
 # core, for each task and model sizes 1k/10k/100k transitions: the rate with P = 1 and P = 2
 # planning threads (wall clock and per CPU-second), the split of a step (kNN search, regression,
 # Q update) and the instruction and mispredicted-branch counts per update from callgrind
-# (repeatable on a noisy machine).
+# (repeatable on a noisy machine), and from those counts, the rates and a core clock the bench
+# times (a chain of dependent adds), instructions per cycle: this VM has no hardware counters.
 # The table goes to $(BUILD)/bench/planning.txt, one JSON per figure to $(BUILD)/bench/planning/.
 #
 #   make bench-planning                                     ~6 min here

@@ -42,11 +42,23 @@ for t in $tasks; do
         END { printf "%.0f %.0f %.0f %.0f %.0f\n", total/steps, knn/steps, reg/steps, q/steps, bcm/steps }')
     fi
     j1=$out/$t-$n-P1.json; j2=$out/$t-$n-P2.json
-    rows+=("$(printf "%-15s %7s | %9.0f %9.0f | %9.0f %9.0f | %6.2f %6.2f %6.2f | %7s %6s %6s %6s %6s" "$t" "$n" \
+    ghz=$(field "$j1" core_ghz)
+    # Instructions per cycle without hardware counters: callgrind's instructions over the cycles
+    # that the P = 1 rate (and the split's times) give at the core clock the bench measured.
+    ipc="-"
+    if [[ "$ir" != "-" ]]; then
+      ipc=$(awk -v ir="$ir" -v kn="$knn_ir" -v q="$q_ir" -v ups="$(field "$j1" updates_per_cpu_s)" \
+        -v ghz="$ghz" -v kus="$(field "$j1" knn_us)" -v rus="$(field "$j1" regression_us)" \
+        -v qus="$(field "$j1" q_update_us)" 'BEGIN {
+          c = ghz * 1e3  # cycles per microsecond
+          if (c <= 0 || ups <= 0 || kus <= 0 || rus <= 0 || qus <= 0) { print "-"; exit }
+          printf "%.1f %.1f/%.1f/%.1f", ir * ups / (c * 1e6), kn / (kus * c), (ir - kn - q) / (rus * c), q / (qus * c) }')
+    fi
+    rows+=("$(printf "%-15s %7s | %9.0f %9.0f | %9.0f %9.0f | %6.2f %6.2f %6.2f | %7s %6s %6s %6s %6s | %s" "$t" "$n" \
       "$(field "$j1" updates_per_s)" "$(field "$j1" updates_per_cpu_s)" \
       "$(field "$j2" updates_per_s)" "$(field "$j2" updates_per_cpu_s)" \
       "$(field "$j1" knn_us)" "$(field "$j1" regression_us)" "$(field "$j1" q_update_us)" \
-      "$ir" "$knn_ir" "$reg_ir" "$q_ir" "$bcm")")
+      "$ir" "$knn_ir" "$reg_ir" "$q_ir" "$bcm" "$ipc")")
   done
 done
 wall=$(( $(date +%s) - start ))
@@ -58,8 +70,10 @@ load1=$(cut -d' ' -f1 /proc/loadavg)
   echo "Targets on one core: >= 4e5/s pendulum, >= 8e4/s cart-double-pole at 10k transitions;"
   echo "paper: 5.0e5/s with 14 threads (~3.6e4 per thread); a public single-threaded peer ~2.1e5/s pendulum."
   echo "Ir/upd: callgrind instructions per update (kNN, reg, Q: where they go); Bcm: its simulated mispredicted branches."
-  printf "%-15s %7s | %9s %9s | %9s %9s | %6s %6s %6s | %7s %6s %6s %6s %6s\n" task model \
-    "P1 wall/s" "P1 cpu/s" "P2 wall/s" "P2 cpu/s" "kNN us" "reg us" "Q us" "Ir/upd" "kNN" "reg" "Q" "Bcm"
+  echo "IPC: instructions per cycle at the core clock each P1 run measured (dependent adds; the last ${ghz:-?} GHz): of the"
+  echo "  update (Ir/upd x P1 cpu/s), and of its parts on the split's times: kNN / the rest (fit, draws, glue) / Q."
+  printf "%-15s %7s | %9s %9s | %9s %9s | %6s %6s %6s | %7s %6s %6s %6s %6s | %s\n" task model \
+    "P1 wall/s" "P1 cpu/s" "P2 wall/s" "P2 cpu/s" "kNN us" "reg us" "Q us" "Ir/upd" "kNN" "reg" "Q" "Bcm" "IPC: upd kNN/fit/Q"
   for r in "${rows[@]}"; do echo "$r"; done
   echo "($wall s wall; JSON and callgrind files in $out)"
 } | tee "$build/bench/planning.txt"

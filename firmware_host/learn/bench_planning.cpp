@@ -7,6 +7,7 @@
 // Table I) writing into a 2^22-weight table, on the fixed, published model (no rebuilds).
 #include "firmware_host/learn/bench_planning.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -31,6 +32,36 @@ using namespace rtdyna::learner;
 
 namespace {
 double thread_cpu_s() noexcept { return 1e-9 * static_cast<double>(rt::thread_cpu_ns()); }
+
+// This core's clock in GHz, from a chain of dependent integer adds (one per cycle on the x86-64
+// and AArch64 cores we know), timed in the thread's CPU time; the best of three tries. Why: this
+// VM has no hardware counters, so instructions per cycle of a planning update can only be had
+// from callgrind's instructions per update, the updates per CPU-second and this clock.
+// 0 on other architectures.
+double core_clock_ghz() noexcept {
+#if defined(__x86_64__) || defined(__aarch64__)
+    constexpr long kIterations = 10'000'000;  // 8 adds each: about 25 ms at 3 GHz
+    double best = 0;
+    for (int attempt = 0; attempt < 3; ++attempt) {
+        uint64_t x = 0;
+        const double c0 = thread_cpu_s();
+        for (long i = 0; i < kIterations; ++i) {
+#if defined(__x86_64__)
+            asm volatile("add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\t"
+                         "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0" : "+r"(x));
+#else
+            asm volatile("add %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1\n\t"
+                         "add %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1" : "+r"(x));
+#endif
+        }
+        const double s = thread_cpu_s() - c0;
+        if (x == 8 * static_cast<uint64_t>(kIterations) && s > 0) best = std::max(best, 8e-9 * kIterations / s);
+    }
+    return best;
+#else
+    return 0;
+#endif
+}
 }  // namespace
 
 void fill_random_model(Model& m, const Problem& p, const Environment& env, long n, uint64_t seed) {
@@ -237,6 +268,7 @@ int bench_planning_command(const BenchPlanningOptions& o) {
     const double regression_us = sp.predict_us - sp.knn_us;
     const double q_us = sp.q_us;
     const double step_us = sp.predict_us + sp.q_us;
+    const double ghz = core_clock_ghz();
     std::printf("%-15s model %7ld  P=%d  %9.0f updates/s (wall)  %9.0f per CPU-s  | per step: kNN %.2f us, "
                 "regression %.2f us, Q update %.2f us (total %.2f us) | episodes %llu, unreliable %llu, "
                 "failed %llu | fill %.1f s\n",
@@ -249,6 +281,7 @@ int bench_planning_command(const BenchPlanningOptions& o) {
                     "examined %.3f of the points (automatic scans above %.2f)\n",
                     "", o.knn_search.c_str(), ks.trees, ks.points / static_cast<std::size_t>(ks.trees), ks.scanned,
                     ks.walk_fraction, KdTree<2>::kScanFraction);
+    std::printf("%-15s core clock %.2f GHz (dependent adds per ns, this thread)\n", "", ghz);
     if (!o.json.empty()) {
         std::FILE* f = std::fopen(o.json.c_str(), "w");
         if (!f) {
@@ -260,11 +293,11 @@ int bench_planning_command(const BenchPlanningOptions& o) {
                      "\"updates_per_cpu_s\": %.1f, \"steps_per_s\": %.1f, \"knn_us\": %.4f, \"regression_us\": %.4f, "
                      "\"q_update_us\": %.4f, \"step_us\": %.4f, \"eps\": %g, \"neighbours\": %d, "
                      "\"unreliable_fraction\": %.5f, \"seconds\": %.2f, \"knn_search\": \"%s\", \"trees\": %d, "
-                     "\"trees_scanned\": %d, \"walk_fraction\": %.4f}\n",
+                     "\"trees_scanned\": %d, \"walk_fraction\": %.4f, \"core_ghz\": %.3f}\n",
                      o.task.c_str(), o.model_size, o.threads, ups, ups_cpu, static_cast<double>(steps) / wall,
                      sp.knn_us, regression_us, q_us, step_us, o.eps, model->neighbours(),
                      steps ? static_cast<double>(unreliable) / static_cast<double>(steps) : 0.0, wall,
-                     o.knn_search.c_str(), ks.trees, ks.scanned, ks.walk_fraction);
+                     o.knn_search.c_str(), ks.trees, ks.scanned, ks.walk_fraction, ghz);
         std::fclose(f);
     }
     return 0;

@@ -217,3 +217,17 @@ TEST(LearnRunCli, a_negative_progress_interval_is_a_named_error) {
     CHECK_TEXT(r.out.find("--progress-every must be a number of seconds >= 0") != std::string::npos, r.out.c_str());
     CHECK(access((dir + "/neg.csv").c_str(), F_OK) != 0);
 }
+
+TEST(LearnRunCli, bench_planning_reports_the_core_clock_that_turns_its_instruction_counts_into_cycles) {
+    if (!have_program("learn")) return;
+    const std::string json = dir + "/bp.json";
+    const auto r = run_program("learn", "bench-planning --task pendulum --model-size 200 --seconds 0.05 --json " + json);
+    CHECK_EQUAL_TEXT(0, r.status, r.out.c_str());
+    CHECK_TEXT(r.out.find("core clock") != std::string::npos, r.out.c_str());
+    const std::string text = file_text(json);
+    const std::size_t at = text.find("\"core_ghz\": ");
+    CHECK_TEXT(at != std::string::npos, text.c_str());
+    const double ghz = std::strtod(text.c_str() + at + 12, nullptr);
+    // A sanity range, not a speed: 0 or a runaway value would mean the add chain was not timed.
+    CHECK_TEXT(ghz > 0.1 && ghz < 100, text.c_str());
+}
