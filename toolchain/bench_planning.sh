@@ -42,22 +42,22 @@ for t in $tasks; do
         END { printf "%.0f %.0f %.0f %.0f %.0f\n", total/steps, knn/steps, reg/steps, q/steps, bcm/steps }')
     fi
     j1=$out/$t-$n-P1.json; j2=$out/$t-$n-P2.json
-    ghz=$(field "$j1" core_ghz)
+    ghz=$(field "$j1" core_ghz); ups=$(field "$j1" updates_per_cpu_s)
+    kus=$(field "$j1" knn_us); rus=$(field "$j1" regression_us); qus=$(field "$j1" q_update_us)
     # Instructions per cycle without hardware counters: callgrind's instructions over the cycles
     # that the P = 1 rate (and the split's times) give at the core clock the bench measured.
     ipc="-"
     if [[ "$ir" != "-" ]]; then
-      ipc=$(awk -v ir="$ir" -v kn="$knn_ir" -v q="$q_ir" -v ups="$(field "$j1" updates_per_cpu_s)" \
-        -v ghz="$ghz" -v kus="$(field "$j1" knn_us)" -v rus="$(field "$j1" regression_us)" \
-        -v qus="$(field "$j1" q_update_us)" 'BEGIN {
+      ipc=$(awk -v ir="$ir" -v kn="$knn_ir" -v q="$q_ir" -v ups="$ups" -v ghz="$ghz" \
+        -v kus="$kus" -v rus="$rus" -v qus="$qus" 'BEGIN {
           c = ghz * 1e3  # cycles per microsecond
           if (c <= 0 || ups <= 0 || kus <= 0 || rus <= 0 || qus <= 0) { print "-"; exit }
           printf "%.1f %.1f/%.1f/%.1f", ir * ups / (c * 1e6), kn / (kus * c), (ir - kn - q) / (rus * c), q / (qus * c) }')
     fi
     rows+=("$(printf "%-15s %7s | %9.0f %9.0f | %9.0f %9.0f | %6.2f %6.2f %6.2f | %7s %6s %6s %6s %6s | %s" "$t" "$n" \
-      "$(field "$j1" updates_per_s)" "$(field "$j1" updates_per_cpu_s)" \
+      "$(field "$j1" updates_per_s)" "$ups" \
       "$(field "$j2" updates_per_s)" "$(field "$j2" updates_per_cpu_s)" \
-      "$(field "$j1" knn_us)" "$(field "$j1" regression_us)" "$(field "$j1" q_update_us)" \
+      "$kus" "$rus" "$qus" \
       "$ir" "$knn_ir" "$reg_ir" "$q_ir" "$bcm" "$ipc")")
   done
 done

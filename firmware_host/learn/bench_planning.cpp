@@ -38,26 +38,26 @@ double thread_cpu_s() noexcept { return 1e-9 * static_cast<double>(rt::thread_cp
 // VM has no hardware counters, so instructions per cycle of a planning update can only be had
 // from callgrind's instructions per update, the updates per CPU-second and this clock.
 // 0 on other architectures.
+#if defined(__x86_64__)
+#define RTDYNA_ADD1 "add $1, %0\n\t"
+#elif defined(__aarch64__)
+#define RTDYNA_ADD1 "add %0, %0, #1\n\t"
+#endif
 double core_clock_ghz() noexcept {
-#if defined(__x86_64__) || defined(__aarch64__)
+#ifdef RTDYNA_ADD1
     constexpr long kIterations = 10'000'000;  // 8 adds each: about 25 ms at 3 GHz
     double best = 0;
     for (int attempt = 0; attempt < 3; ++attempt) {
         uint64_t x = 0;
         const double c0 = thread_cpu_s();
-        for (long i = 0; i < kIterations; ++i) {
-#if defined(__x86_64__)
-            asm volatile("add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\t"
-                         "add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0" : "+r"(x));
-#else
-            asm volatile("add %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1\n\t"
-                         "add %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1\n\tadd %0, %0, #1" : "+r"(x));
-#endif
-        }
+        for (long i = 0; i < kIterations; ++i)
+            asm volatile(RTDYNA_ADD1 RTDYNA_ADD1 RTDYNA_ADD1 RTDYNA_ADD1
+                         RTDYNA_ADD1 RTDYNA_ADD1 RTDYNA_ADD1 RTDYNA_ADD1 : "+r"(x));
         const double s = thread_cpu_s() - c0;
         if (x == 8 * static_cast<uint64_t>(kIterations) && s > 0) best = std::max(best, 8e-9 * kIterations / s);
     }
     return best;
+#undef RTDYNA_ADD1
 #else
     return 0;
 #endif
