@@ -70,7 +70,7 @@ load1=$(cut -d' ' -f1 /proc/loadavg)
   echo "Targets on one core: >= 4e5/s pendulum, >= 8e4/s cart-double-pole at 10k transitions;"
   echo "paper: 5.0e5/s with 14 threads (~3.6e4 per thread); a public single-threaded peer ~2.1e5/s pendulum."
   echo "Ir/upd: callgrind instructions per update (kNN, reg, Q: where they go); Bcm: its simulated mispredicted branches."
-  echo "IPC: instructions per cycle at the core clock each P1 run measured (dependent adds; the last ${ghz:-?} GHz): of the"
+  echo "IPC: instructions per cycle at the core clock each P1 run measured (dependent adds; core_ghz in its JSON): of the"
   echo "  update (Ir/upd x P1 cpu/s), and of its parts on the split's times: kNN / the rest (fit, draws, glue) / Q."
   printf "%-15s %7s | %9s %9s | %9s %9s | %6s %6s %6s | %7s %6s %6s %6s %6s | %s\n" task model \
     "P1 wall/s" "P1 cpu/s" "P2 wall/s" "P2 cpu/s" "kNN us" "reg us" "Q us" "Ir/upd" "kNN" "reg" "Q" "Bcm" "IPC: upd kNN/fit/Q"
