@@ -63,6 +63,9 @@ AgentStats DynaAgent::stats() const noexcept {
     s.add_extra("updates_per_s", wall > 0 ? static_cast<double>(d.planning_updates) / wall : 0.0);
     // Planning steps per learning control step (test trials get none unless plan_in_test_trials).
     s.add_extra("k_per_step", learning_ticks_ ? static_cast<double>(d.planning_steps) / learning_ticks_ : 0.0);
+    // Per control step the planners ran in: the K a lockstep run repeats (the same as k_per_step
+    // unless the planners go on in test trials).
+    s.add_extra("k_per_planned_step", planned_ticks_ ? static_cast<double>(d.planning_steps) / planned_ticks_ : 0.0);
     // Planning CPU seconds per second of control time planned in: with lockstep timing and one
     // planner, at most 1 if one core of this machine makes K per control step in real time.
     const double planned_s = static_cast<double>(planned_ticks_) * dyna_.problem().control_step_s;

@@ -5,6 +5,7 @@
 // Timing (one of):
 //   --lockstep K            the agent waits for exactly K planning steps per control step
 //   --realtime              the agent steps at the control period in wall-clock time, planners free
+//                           (test trials too with --plan-in-tests, as on a rig; else unpaced)
 //   --realtime-equivalent   (default) measure K, then lockstep with it: --calibrate random-model
 //                           (default) takes the planners' rate per CPU-second on a model of
 //                           --calibrate-size random-action transitions × the control step;
@@ -256,6 +257,7 @@ public:
           q_(ctx.problem, table_),
           agent_(q_, SarsaConfig::from(ctx.problem), cfg, k, &ctx.env),
           realtime_(realtime),
+          pace_tests_(cfg.plan_in_test_trials),
           period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
               std::chrono::duration<double>(ctx.problem.control_step_s))) {
         initialise_weights(table_, ctx.problem, ctx.seed);
@@ -272,7 +274,9 @@ public:
     void end_episode(bool timeout) noexcept override { agent_.end_episode(timeout); }
     void tick(const TickInfo& info) noexcept override {
         agent_.tick(info);
-        if (realtime_ && !info.test_trial) {  // --realtime: learning steps take their wall-clock period
+        // --realtime: learning steps take their wall-clock period; test trials too when the planners
+        // go on in them, since on a rig a test trial's planning is bought with its wall-clock time.
+        if (realtime_ && (!info.test_trial || pace_tests_)) {
             const auto now = std::chrono::steady_clock::now();
             if (next_.time_since_epoch().count() == 0 || next_ < now - 10 * period_) next_ = now;
             next_ += period_;
@@ -290,15 +294,17 @@ private:
     QFunction q_;
     DynaAgent agent_;
     bool realtime_;
+    bool pace_tests_;
     std::chrono::steady_clock::duration period_;
     std::chrono::steady_clock::time_point next_{};
 };
 
-// --calibrate realtime-run: one real-time run of this configuration (learning trials paced at the
-// control period, the planners free) over the run budget, on a seed of its own; K = the planning
-// steps it made per learning step. Its model grows as in a learning run, which the random-action
-// model does not (docs/RESULTS.md: that calibration's K is 0.73-0.99x a real-time run's). Real time
-// is not reproducible, so neither is this K: it is printed, for --lockstep K to repeat the runs.
+// --calibrate realtime-run: one real-time run of this configuration (learning trials, and test
+// trials with --plan-in-tests, paced at the control period, the planners free) over the run budget,
+// on a seed of its own; K = the planning steps it made per control step planned in. Its model
+// grows as in a learning run, which the random-action model does not (docs/RESULTS.md: that
+// calibration's K is 0.73-0.99x a real-time run's). Real time is not reproducible, so neither is
+// this K: it is printed, for --lockstep K to repeat the runs.
 uint64_t measure_realtime_k(const RunContext& ctx) {
     const uint64_t seed = learner::run_seed(ctx.base_seed, -1);  // no run's seed (runs count from 0)
     RunContext cal = ctx;
@@ -320,12 +326,12 @@ uint64_t measure_realtime_k(const RunContext& ctx) {
         last = now;
         std::fprintf(stderr, "[%s dyna] calibrating: %.0f of %.0f s\n", ctx.task.name, pt.sim_time_s, ctx.max_time_s);
     });
-    const auto* k = r.stats.find_extra("k_per_step");
+    const auto* k = r.stats.find_extra("k_per_planned_step");
     const auto* cpu = r.stats.find_extra("planning_cpu_per_s");
     if (!k || !(k->value >= 1)) throw std::runtime_error("--calibrate realtime-run: the real-time run made no planning steps");
     const auto kk = static_cast<uint64_t>(std::llround(k->value));
     std::printf("[%s dyna] realtime-equivalent: a real-time run (seed %llu, %.0f s simulated, %.1f s wall, %.2f planning "
-                "CPU-s per second) made %.0f planning steps per learning step -> K = %llu per %.3f s control step\n",
+                "CPU-s per second) made %.0f planning steps per control step planned in -> K = %llu per %.3f s control step\n",
                 ctx.task.name, static_cast<unsigned long long>(seed), r.sim_time_s, r.wall_s, cpu ? cpu->value : 0.0,
                 k->value, static_cast<unsigned long long>(kk), ctx.problem.control_step_s);
     return kk;
@@ -392,8 +398,8 @@ void add_options(CLI::App& run) {
     if (!run.get_option_no_throw("--realtime"))
         run.add_flag("--realtime", opts.realtime,
                      "dyna: learning trials' control steps at the task's period in wall-clock time, the planners "
-                     "free-running (test trials run unpaced, their time not counted: --plan-in-tests adds little "
-                     "planning here)")
+                     "free-running; test trials run unpaced unless --plan-in-tests paces them too (their time is "
+                     "not counted either way)")
             ->group(g);
     if (!run.get_option_no_throw("--realtime-equivalent"))
         run.add_flag("--realtime-equivalent", opts.realtime_equivalent,
@@ -422,8 +428,8 @@ void add_options(CLI::App& run) {
         ->group(g)
         ->capture_default_str();
     run.add_flag("--plan-in-tests", opts.plan_in_tests,
-                 "dyna: go on planning (K per step) during test trials, as rtdyna's planners do; "
-                 "their time is still not counted")
+                 "dyna: go on planning (K per step; with --realtime, test steps take their period) during "
+                 "test trials, as rtdyna's planners do; their time is still not counted")
         ->group(g);
     run.add_option("--model-from-tests", opts.model_from_tests,
                    "dyna: what of a test trial's experience goes to the model: none, starts (its start state, "

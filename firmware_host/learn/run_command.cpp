@@ -309,8 +309,11 @@ int run_command(const RunOptions& o) {
         };
         const auto ups = extra("updates_per_s"), k = extra("k_per_step"), cpu = extra("planning_cpu_per_s");
         if (!ups || !k) continue;
-        std::printf("%-16s %-8s planning %.4g updates/s, K = %.0f per control step", s.task.c_str(), s.algo.c_str(),
+        std::printf("%-16s %-8s planning %.4g updates/s, K = %.0f per learning step", s.task.c_str(), s.algo.c_str(),
                     *ups, *k);
+        // With the planners on in test trials, the K a lockstep run repeats is per step planned in.
+        if (const auto kp = extra("k_per_planned_step"); kp && std::abs(*kp - *k) > 0.5)
+            std::printf(" (%.0f per control step planned in)", *kp);
         if (cpu) std::printf(", %.2f planning CPU-s per second planned", *cpu);
         std::printf("\n");
     }

@@ -1,13 +1,15 @@
 // The learn program's `run` subcommand: --first-run gives a run the seed it has in a batch from 1,
 // so a table's row can be split; a finished run's curve is in the CSV before the batch ends, in
 // the batch's order; progress lines come within a run; bad values are named errors; a real-time
-// calibration of K is made once and its runs are lockstep runs at that K.
+// calibration of K is made once and its runs are lockstep runs at that K; a real-time run that
+// plans in test trials paces them.
 #include "tests/firmware_host/program_runner.hpp"
 
 #include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -48,6 +50,12 @@ std::string file_text(const std::string& path) {
 // A short SARSA(lambda) batch (deterministic for a seed) with a small table.
 std::string sarsa_batch(const std::string& csv, const std::string& extra) {
     return "run --task pendulum --algo sarsa --max-time 6 --seed 7 --table-bits 16 --quiet --csv " + csv + " " + extra;
+}
+
+// The number after "key": in a `learn run --json` file (its first summary); NaN if absent.
+double json_field(const std::string& text, const std::string& key) {
+    const auto at = text.find("\"" + key + "\": ");
+    return at == std::string::npos ? NAN : std::stod(text.substr(at + key.size() + 4));
 }
 
 // `learn ARGS` fails and its output names the error.
@@ -190,6 +198,25 @@ TEST(LearnRunCli, a_realtime_run_calibration_runs_once_and_its_runs_are_the_lock
     const std::string cal = file_text(dir + "/cal.csv");
     CHECK(cal.find("pendulum,dyna,2,") != std::string::npos);
     STRCMP_EQUAL(cal.c_str(), file_text(dir + "/k.csv").c_str());
+}
+
+TEST(LearnRunCli, a_realtime_run_that_plans_in_test_trials_gives_them_their_wall_clock_time_as_a_rig_would) {
+    if (!have_program("learn")) return;
+    // One learning trial and one test trial of the same length: paced, the pair takes at least
+    // twice the learning time; a test trial run unpaced would take a few milliseconds.
+    const auto r = run_program("learn", "run --task pendulum --algo dyna --realtime --plan-in-tests --max-time 1 "
+                                        "--seed 3 --table-bits 16 --runs 1 --quiet --csv " + dir + "/rt.csv --json " +
+                                            dir + "/rt.json");
+    CHECK_EQUAL_TEXT(0, r.status, r.out.c_str());
+    const std::string js = file_text(dir + "/rt.json");
+    const double sim = json_field(js, "sim_time_mean_s"), wall = json_field(js, "wall_s");
+    CHECK_TEXT(sim > 0, js.c_str());
+    CHECK_TEXT(wall >= 2 * sim, js.c_str());
+    // The K a lockstep run repeats is per control step planned in, learning and test alike: half
+    // the planning per learning step when both trials are as long.
+    const double per_learning = json_field(js, "k_per_step"), per_planned = json_field(js, "k_per_planned_step");
+    CHECK_TEXT(per_planned > 0, js.c_str());
+    DOUBLES_EQUAL(per_learning, 2 * per_planned, 1e-3 * per_learning);
 }
 
 TEST(LearnRunCli, progress_every_zero_gives_a_line_per_test_trial_and_quiet_gives_none) {
