@@ -37,11 +37,12 @@ public:
 
     Dyna& dyna() noexcept { return dyna_; }
     uint64_t k_per_step() const noexcept { return k_; }
+    // Whether the planners run during a step of this kind of trial (any thread: reads the config).
+    bool plans_in(bool test_trial) const noexcept { return !test_trial || dyna_.config().plan_in_test_trials; }
 
 private:
     void on_start_state(const StateVec& s0, bool test_trial) noexcept override;
     void on_transition(const Transition& t, bool test_trial) noexcept override;
-    bool plans_in(bool test_trial) const noexcept { return !test_trial || dyna_.config().plan_in_test_trials; }
 
     SarsaLambda sarsa_;
     Dyna dyna_;

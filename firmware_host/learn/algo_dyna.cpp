@@ -257,7 +257,6 @@ public:
           q_(ctx.problem, table_),
           agent_(q_, SarsaConfig::from(ctx.problem), cfg, k, &ctx.env),
           realtime_(realtime),
-          pace_tests_(cfg.plan_in_test_trials),
           period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
               std::chrono::duration<double>(ctx.problem.control_step_s))) {
         initialise_weights(table_, ctx.problem, ctx.seed);
@@ -274,9 +273,9 @@ public:
     void end_episode(bool timeout) noexcept override { agent_.end_episode(timeout); }
     void tick(const TickInfo& info) noexcept override {
         agent_.tick(info);
-        // --realtime: learning steps take their wall-clock period; test trials too when the planners
-        // go on in them, since on a rig a test trial's planning is bought with its wall-clock time.
-        if (realtime_ && (!info.test_trial || pace_tests_)) {
+        // --realtime: every step the planners run in takes its wall-clock period (test trials too
+        // with --plan-in-tests), since on a rig a test trial's planning is bought with its time.
+        if (realtime_ && agent_.plans_in(info.test_trial)) {
             const auto now = std::chrono::steady_clock::now();
             if (next_.time_since_epoch().count() == 0 || next_ < now - 10 * period_) next_ = now;
             next_ += period_;
@@ -294,7 +293,6 @@ private:
     QFunction q_;
     DynaAgent agent_;
     bool realtime_;
-    bool pace_tests_;
     std::chrono::steady_clock::duration period_;
     std::chrono::steady_clock::time_point next_{};
 };
