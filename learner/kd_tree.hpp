@@ -199,7 +199,9 @@ public:
     // with `make bench-knn-search` since the scan's selection lost its mispredicted branches
     // (docs/RESULTS.md, "The scan's threshold measured again"): the scan is the faster above
     // 0.07-0.10 of the points examined, by task, and at 0.10 almost no tree that walks faster
-    // is scanned.
+    // is scanned. Moving it moves learning curves: the scan is exact, the walk approximate at
+    // eps > 0, so a tree that changes sides finds other neighbours for some queries (0.15 -> 0.10
+    // moved the cart-pole's lockstep run 1 from a rise at 100.2 s to 103.1 s; docs/RESULTS.md).
     static constexpr std::size_t kScanLimit = 4096;
     static constexpr double kScanFraction = 0.10;
 

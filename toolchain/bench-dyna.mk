@@ -10,6 +10,8 @@
 #   DYNA_MAX_TIME="pendulum=40 cartdoublepole=60 twolink=200 cartpole=600"
 #   DYNA_EXTRA="--calibrate realtime-run"   K from one real-time run of the budget per task instead
 #                                           (as long as the budget; nothing else may run meanwhile)
+#   DYNA_EXTRA="--calibrate lockstep-run"   K from the planning rate per CPU-second of one lockstep
+#                                           run of the budget per task (as long; may share the machine)
 DYNA_TASKS ?= pendulum cartdoublepole
 DYNA_RUNS ?= 10
 DYNA_JOBS ?= 1

@@ -42,7 +42,8 @@ wall=$(( $(date +%s) - start ))
     f=$out/$t.json
     read -r pr prc pe pec <<<"${paper[$t]}"
     read -r sr se <<<"${single[$t]}"
-    k=$(grep -ho "K = [0-9]*" "$out/$t.log" | head -1 | cut -d' ' -f3)
+    k=$(field "$f" k_chosen)  # the K the runs used (a log's first "K = " may be a calibration's start)
+    [[ "$k" =~ ^[0-9] ]] && k=$(printf "%.0f" "$k") || k=-
     cpu=$(field "$f" planning_cpu_per_s)
     [[ "$cpu" =~ ^[0-9] ]] && cpu=$(printf "%.2f" "$cpu") || cpu=-
     printf "%-15s %6s %8s %6s | %-15s %-15s | %-15s %-15s | %-13s | %s/%s\n" "$t" "${budget[$t]}" "${k:--}" "$cpu" \

@@ -9,7 +9,9 @@
 //   --realtime-equivalent   (default) measure K, then lockstep with it: --calibrate random-model
 //                           (default) takes the planners' rate per CPU-second on a model of
 //                           --calibrate-size random-action transitions × the control step;
-//                           --calibrate realtime-run the K one real-time run made over the budget
+//                           --calibrate realtime-run the K one real-time run made over the budget;
+//                           --calibrate lockstep-run the planning rate per CPU-second of one
+//                           lockstep run of the budget (at the random-model K) × the control step
 //   --single-threaded       plan inline in the agent's step (K from --lockstep or the calibration)
 #include <CLI/CLI.hpp>
 
@@ -112,9 +114,10 @@ constexpr Choice<PlanStart> kStarts[] = {{"experienced", PlanStart::experienced_
                                          {"current", PlanStart::current_state},
                                          {"random", PlanStart::random_experienced},
                                          {"task", PlanStart::task_start}};
-enum class Calibration { random_model, realtime_run };  // how --realtime-equivalent measures K
+enum class Calibration { random_model, realtime_run, lockstep_run };  // how --realtime-equivalent measures K
 constexpr Choice<Calibration> kCalibrations[] = {{"random-model", Calibration::random_model},
-                                                 {"realtime-run", Calibration::realtime_run}};
+                                                 {"realtime-run", Calibration::realtime_run},
+                                                 {"lockstep-run", Calibration::lockstep_run}};
 constexpr Choice<OutOfRange> kOutOfRange[] = {
     {"plan-on", OutOfRange::plan_on}, {"end", OutOfRange::end_episode}, {"terminal", OutOfRange::terminal}};
 
@@ -148,7 +151,7 @@ std::string check() {
     if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
     Calibration calibration = Calibration::random_model;
     if (std::string e = choose("--calibrate", opts.calibrate, kCalibrations, calibration); !e.empty()) return e;
-    if (calibration == Calibration::realtime_run && (opts.lockstep >= 0 || opts.realtime))
+    if (calibration != Calibration::random_model && (opts.lockstep >= 0 || opts.realtime))
         return "--calibrate chooses the K of --realtime-equivalent: not with --lockstep K or --realtime";
     if (calibration == Calibration::realtime_run && opts.single_threaded)
         return "--calibrate realtime-run needs planning threads: --single-threaded has no real-time mode";
@@ -297,41 +300,73 @@ private:
     std::chrono::steady_clock::time_point next_{};
 };
 
-// --calibrate realtime-run: one real-time run of this configuration (learning trials, and test
-// trials with --plan-in-tests, paced at the control period, the planners free) over the run budget,
-// on a seed of its own; K = the planning steps it made per control step planned in. Its model
-// grows as in a learning run, which the random-action model does not (docs/RESULTS.md: that
-// calibration's K is 0.73-0.99x a real-time run's). Real time is not reproducible, so neither is
-// this K: it is printed, for --lockstep K to repeat the runs.
-uint64_t measure_realtime_k(const RunContext& ctx) {
-    const uint64_t seed = learner::run_seed(ctx.base_seed, -1);  // no run's seed (runs count from 0)
+// One learning run of this configuration over the run budget, for a calibration: on a seed of
+// its own (no run's: runs count from 0), with a progress line every 10 s of wall time.
+learner::RunResult calibration_run(const RunContext& ctx, const char* what, PlanTiming timing, uint64_t k) {
+    const uint64_t seed = learner::run_seed(ctx.base_seed, -1);
     RunContext cal = ctx;
     cal.run_index = -1;
     cal.seed = seed;
     DynaConfig c = config_for(cal);
-    c.timing = PlanTiming::free;
-    std::printf("[%s dyna] calibrating: one real-time run of %.0f s learning time (%d planning thread%s)...\n",
-                ctx.task.name, ctx.max_time_s, c.planners, c.planners == 1 ? "" : "s");
+    c.timing = timing;
+    const int threads = opts.single_threaded ? 1 : c.planners;
+    std::printf("[%s dyna] calibrating: one %s run of %.0f s learning time (seed %llu, %d planning thread%s)...\n",
+                ctx.task.name, what, ctx.max_time_s, static_cast<unsigned long long>(seed), threads,
+                threads == 1 ? "" : "s");
     std::fflush(stdout);
-    OwnedDynaAgent agent(cal, c, 0, /*realtime=*/true);
+    OwnedDynaAgent agent(cal, c, k, /*realtime=*/timing == PlanTiming::free);
     learner::ExperimentConfig ec;
     ec.max_time_s = ctx.max_time_s;
     ec.seed = seed;
     auto last = std::chrono::steady_clock::now();
-    const learner::RunResult r = learner::run_experiment(ctx.problem, ctx.env, agent, ec, [&](const learner::CurvePoint& pt) {
+    return learner::run_experiment(ctx.problem, ctx.env, agent, ec, [&](const learner::CurvePoint& pt) {
         const auto now = std::chrono::steady_clock::now();
         if (now - last < std::chrono::seconds(10)) return;
         last = now;
         std::fprintf(stderr, "[%s dyna] calibrating: %.0f of %.0f s\n", ctx.task.name, pt.sim_time_s, ctx.max_time_s);
     });
-    const auto* k = r.stats.find_extra("k_per_planned_step");
-    const auto* cpu = r.stats.find_extra("planning_cpu_per_s");
-    if (!k || !(k->value >= 1)) throw std::runtime_error("--calibrate realtime-run: the real-time run made no planning steps");
-    const auto kk = static_cast<uint64_t>(std::llround(k->value));
-    std::printf("[%s dyna] realtime-equivalent: a real-time run (seed %llu, %.0f s simulated, %.1f s wall, %.2f planning "
+}
+
+double extra_or_zero(const learner::RunResult& r, const char* name) {
+    const auto* e = r.stats.find_extra(name);
+    return e ? e->value : 0.0;
+}
+
+// --calibrate realtime-run: one real-time run (learning trials, and test trials with
+// --plan-in-tests, paced at the control period, the planners free); K = the planning steps it made
+// per control step planned in. Its model grows as in a learning run, which the random-action
+// model does not (docs/RESULTS.md: that calibration's K is 0.68-1.04x a real-time run's). Real
+// time is not reproducible, so neither is this K: it is printed, for --lockstep K to repeat the runs.
+uint64_t measure_realtime_k(const RunContext& ctx) {
+    const learner::RunResult r = calibration_run(ctx, "real-time", PlanTiming::free, 0);
+    const double k = extra_or_zero(r, "k_per_planned_step");
+    if (!(k >= 1)) throw std::runtime_error("--calibrate realtime-run: the real-time run made no planning steps");
+    const auto kk = static_cast<uint64_t>(std::llround(k));
+    std::printf("[%s dyna] realtime-equivalent: a real-time run (%.0f s simulated, %.1f s wall, %.2f planning "
                 "CPU-s per second) made %.0f planning steps per control step planned in -> K = %llu per %.3f s control step\n",
-                ctx.task.name, static_cast<unsigned long long>(seed), r.sim_time_s, r.wall_s, cpu ? cpu->value : 0.0,
-                k->value, static_cast<unsigned long long>(kk), ctx.problem.control_step_s);
+                ctx.task.name, r.sim_time_s, r.wall_s, extra_or_zero(r, "planning_cpu_per_s"), k,
+                static_cast<unsigned long long>(kk), ctx.problem.control_step_s);
+    return kk;
+}
+
+// --calibrate lockstep-run: one lockstep run at k0 (the random-model calibration's K); K = its
+// planners' steps per CPU-second × the control step, × P for P planning threads (P dedicated cores,
+// as the random-model rate). The rate is a learning run's, on the model it grows and the states its
+// plans visit, which the random-action model misses; and it is read off the planners' own CPU
+// clock, so unlike realtime-run it may share the machine. It is the rate at k0, not at K: K moves
+// the policy and so where the data lie, a second-order effect (docs/RESULTS.md measures it).
+uint64_t measure_lockstep_k(const RunContext& ctx, uint64_t k0) {
+    const PlanTiming timing = opts.single_threaded ? PlanTiming::inline_ : PlanTiming::lockstep;
+    const learner::RunResult r = calibration_run(ctx, "lockstep", timing, k0);
+    const double k = extra_or_zero(r, "k_per_planned_step"), cpu = extra_or_zero(r, "planning_cpu_per_s");
+    if (!(k >= 1) || !(cpu > 0))
+        throw std::runtime_error("--calibrate lockstep-run: the lockstep run made no timed planning steps");
+    const int threads = opts.single_threaded ? 1 : opts.threads;
+    const auto kk = static_cast<uint64_t>(std::llround(threads * k / cpu));
+    std::printf("[%s dyna] realtime-equivalent: a lockstep run at K = %llu (%.0f s simulated, %.1f s wall) planned at "
+                "%.3f planning CPU-s per second -> K = %llu per %.3f s control step\n",
+                ctx.task.name, static_cast<unsigned long long>(k0), r.sim_time_s, r.wall_s, cpu,
+                static_cast<unsigned long long>(kk), ctx.problem.control_step_s);
     return kk;
 }
 
@@ -342,7 +377,7 @@ uint64_t k_for(const RunContext& ctx, const DynaConfig& cfg) {
     choose("--calibrate", opts.calibrate, kCalibrations, calibration);  // validated by check()
     if (calibration == Calibration::realtime_run)
         return calibrated_k(ctx, "dyna-realtime-run", [&] { return measure_realtime_k(ctx); });
-    return realtime_equivalent_k(
+    const uint64_t k0 = realtime_equivalent_k(
         ctx, "dyna", opts.calibrate_size, [&](long size) { return measure_rate(ctx, cfg, size); },
         [&](double rate, long size, uint64_t k) {
             std::printf("[%s dyna] realtime-equivalent: %.0f planning steps per CPU-second (%s, %d thread%s, "
@@ -351,6 +386,9 @@ uint64_t k_for(const RunContext& ctx, const DynaConfig& cfg) {
                         opts.single_threaded ? 1 : cfg.planners, (opts.single_threaded || cfg.planners == 1) ? "" : "s",
                         size, static_cast<unsigned long long>(k), ctx.problem.control_step_s);
         });
+    if (calibration == Calibration::lockstep_run)
+        return calibrated_k(ctx, "dyna-lockstep-run", [&] { return measure_lockstep_k(ctx, k0); });
+    return k0;
 }
 
 void add_options(CLI::App& run) {
@@ -407,8 +445,10 @@ void add_options(CLI::App& run) {
             ->group(g);
     run.add_option("--calibrate", opts.calibrate,
                    "dyna: how --realtime-equivalent measures K: random-model (the planning rate on a model of "
-                   "random-action transitions) or realtime-run (the K one real-time run of the budget made: as "
-                   "long as a run, and as noisy as real time; run nothing else meanwhile)")
+                   "random-action transitions), realtime-run (the K one real-time run of the budget made: as "
+                   "long as a run, and as noisy as real time; run nothing else meanwhile) or lockstep-run (the "
+                   "planning rate per CPU-second of one lockstep run of the budget at the random-model K: as long "
+                   "as a run, read off the planners' CPU clock)")
         ->group(g)
         ->capture_default_str();
     run.add_option("--calibrate-size", opts.calibrate_size,

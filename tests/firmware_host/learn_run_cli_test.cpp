@@ -1,8 +1,8 @@
 // The learn program's `run` subcommand: --first-run gives a run the seed it has in a batch from 1,
 // so a table's row can be split; a finished run's curve is in the CSV before the batch ends, in
 // the batch's order; progress lines come within a run; bad values are named errors; a real-time
-// calibration of K is made once and its runs are lockstep runs at that K; a real-time run that
-// plans in test trials paces them.
+// calibration of K is made once and its runs are lockstep runs at that K, and a lockstep one's K
+// is its planning rate per CPU-second; a real-time run that plans in test trials paces them.
 #include "tests/firmware_host/program_runner.hpp"
 
 #include <stdlib.h>
@@ -174,8 +174,10 @@ TEST(LearnRunCli, the_csv_is_the_same_whatever_the_number_of_jobs) {
 TEST(LearnRunCli, a_calibration_that_cannot_apply_is_a_named_error_before_anything_runs) {
     if (!have_program("learn")) return;
     const std::string run = "run --task pendulum --algo dyna --runs 1 --max-time 1 --csv " + dir + "/none.csv ";
-    check_named_error(run + "--calibrate guess", "--calibrate must be 'random-model' or 'realtime-run' (got 'guess')");
+    check_named_error(run + "--calibrate guess",
+                      "--calibrate must be 'random-model', 'realtime-run' or 'lockstep-run' (got 'guess')");
     check_named_error(run + "--calibrate realtime-run --lockstep 100", "not with --lockstep K or --realtime");
+    check_named_error(run + "--calibrate lockstep-run --realtime", "not with --lockstep K or --realtime");
     check_named_error(run + "--calibrate realtime-run --single-threaded", "--single-threaded has no real-time mode");
     CHECK(access((dir + "/none.csv").c_str(), F_OK) != 0);
 }
@@ -198,6 +200,36 @@ TEST(LearnRunCli, a_realtime_run_calibration_runs_once_and_its_runs_are_the_lock
     const std::string cal = file_text(dir + "/cal.csv");
     CHECK(cal.find("pendulum,dyna,2,") != std::string::npos);
     STRCMP_EQUAL(cal.c_str(), file_text(dir + "/k.csv").c_str());
+}
+
+TEST(LearnRunCli, a_lockstep_run_calibration_sets_k_to_its_planning_rate_per_cpu_second_and_runs_at_that_k) {
+    if (!have_program("learn")) return;
+    const std::string dyna = "run --task pendulum --algo dyna --max-time 2 --seed 3 --table-bits 16 --runs 2 --quiet ";
+    const auto r = run_program("learn", dyna + "--jobs 2 --calibrate lockstep-run --csv " + dir + "/lcal.csv --json " +
+                                            dir + "/lcal.json");
+    CHECK_EQUAL_TEXT(0, r.status, r.out.c_str());
+    // The random-model K first, then the lockstep run at it, once for both jobs.
+    const auto k0_at = r.out.find("model) -> K = ");
+    CHECK_TEXT(k0_at != std::string::npos, r.out.c_str());
+    const long k0 = std::stol(r.out.substr(k0_at + 14));
+    const auto first = r.out.find("realtime-equivalent: a lockstep run at K = " + std::to_string(k0) + " (");
+    CHECK_TEXT(first != std::string::npos, r.out.c_str());
+    CHECK_TEXT(r.out.find("realtime-equivalent: a lockstep run", first + 1) == std::string::npos, r.out.c_str());
+    // K = K0 / (planning CPU-s per second planned), to the three places printed.
+    const auto cpu_at = r.out.find("planned at ", first);
+    const auto k_at = r.out.find("-> K = ", first);
+    CHECK_TEXT(cpu_at != std::string::npos && k_at != std::string::npos, r.out.c_str());
+    const double cpu = std::stod(r.out.substr(cpu_at + 11));
+    const long k = std::stol(r.out.substr(k_at + 7));
+    CHECK_TEXT(cpu > 0, r.out.c_str());
+    DOUBLES_EQUAL(k0 / cpu, static_cast<double>(k), 0.0006 / cpu * (k0 / cpu) + 1);
+    LONGS_EQUAL(k, std::lround(json_field(file_text(dir + "/lcal.json"), "k_chosen")));
+    // Its runs are the lockstep runs at the K it printed.
+    const auto again = run_program("learn", dyna + "--jobs 1 --lockstep " + std::to_string(k) + " --csv " + dir + "/lk.csv");
+    CHECK_EQUAL_TEXT(0, again.status, again.out.c_str());
+    const std::string cal = file_text(dir + "/lcal.csv");
+    CHECK(cal.find("pendulum,dyna,2,") != std::string::npos);
+    STRCMP_EQUAL(cal.c_str(), file_text(dir + "/lk.csv").c_str());
 }
 
 TEST(LearnRunCli, a_realtime_run_that_plans_in_test_trials_gives_them_their_wall_clock_time_as_a_rig_would) {
