@@ -353,8 +353,10 @@ uint64_t measure_realtime_k(const RunContext& ctx) {
 // planners' steps per CPU-second × the control step, × P for P planning threads (P dedicated cores,
 // as the random-model rate). The rate is a learning run's, on the model it grows and the states its
 // plans visit, which the random-action model misses; and it is read off the planners' own CPU
-// clock, so unlike realtime-run it may share the machine. It is the rate at k0, not at K: K moves
-// the policy and so where the data lie, a second-order effect (docs/RESULTS.md measures it).
+// clock, so unlike realtime-run it may share the machine, one job per core (with more jobs than
+// cores the switched jobs share caches, and K fell 9-14 %). It is the rate at k0, not at K: K
+// moves the policy and so where the data lie, a second-order effect (runs at K planned at
+// 0.97-1.03 CPU-s per second; docs/RESULTS.md).
 uint64_t measure_lockstep_k(const RunContext& ctx, uint64_t k0) {
     const PlanTiming timing = opts.single_threaded ? PlanTiming::inline_ : PlanTiming::lockstep;
     const learner::RunResult r = calibration_run(ctx, "lockstep", timing, k0);
@@ -448,7 +450,7 @@ void add_options(CLI::App& run) {
                    "random-action transitions), realtime-run (the K one real-time run of the budget made: as "
                    "long as a run, and as noisy as real time; run nothing else meanwhile) or lockstep-run (the "
                    "planning rate per CPU-second of one lockstep run of the budget at the random-model K: as long "
-                   "as a run, read off the planners' CPU clock)")
+                   "as a run, read off the planners' CPU clock; at most one job per core meanwhile)")
         ->group(g)
         ->capture_default_str();
     run.add_option("--calibrate-size", opts.calibrate_size,
