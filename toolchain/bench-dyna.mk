@@ -11,7 +11,7 @@
 #   DYNA_EXTRA="--calibrate realtime-run"   K from one real-time run of the budget per task instead
 #                                           (as long as the budget; nothing else may run meanwhile)
 #   DYNA_EXTRA="--calibrate lockstep-run"   K from the planning rate per CPU-second of one lockstep
-#                                           run of the budget per task (as long; may share the machine)
+#                                           run of the budget per task (as long; at most one job per core)
 DYNA_TASKS ?= pendulum cartdoublepole
 DYNA_RUNS ?= 10
 DYNA_JOBS ?= 1

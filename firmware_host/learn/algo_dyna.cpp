@@ -354,9 +354,10 @@ uint64_t measure_realtime_k(const RunContext& ctx) {
 // as the random-model rate). The rate is a learning run's, on the model it grows and the states its
 // plans visit, which the random-action model misses; and it is read off the planners' own CPU
 // clock, so unlike realtime-run it may share the machine, one job per core (with more jobs than
-// cores the switched jobs share caches, and K fell 9-14 %). It is the rate at k0, not at K: K
-// moves the policy and so where the data lie, a second-order effect (runs at K planned at
-// 0.97-1.03 CPU-s per second; docs/RESULTS.md).
+// cores, K fell by up to 14 %). It is the rate at k0, not at K: K moves the policy and so where
+// the data lie, a second-order effect (runs at K planned at 0.97-1.03 CPU-s per second). It
+// misses what real time costs the planner beyond its CPU time (the cart-double-pole's K came
+// 1.07x a real-time run's made a minute later; docs/RESULTS.md).
 uint64_t measure_lockstep_k(const RunContext& ctx, uint64_t k0) {
     const PlanTiming timing = opts.single_threaded ? PlanTiming::inline_ : PlanTiming::lockstep;
     const learner::RunResult r = calibration_run(ctx, "lockstep", timing, k0);
