@@ -170,6 +170,9 @@ std::string check() {
     return {};
 }
 
+// The threads that plan: P, or the agent's own with --single-threaded (the rates' and Ks' count).
+int planning_threads() { return opts.single_threaded ? 1 : opts.threads; }
+
 DynaConfig config_for(const RunContext& ctx) {
     DynaConfig c;
     c.planners = opts.single_threaded ? 0 : opts.threads;
@@ -209,7 +212,7 @@ DynaConfig config_for(const RunContext& ctx) {
 double measure_rate(const RunContext& ctx, const DynaConfig& run_cfg, long size) {
     DynaConfig c = run_cfg;
     c.timing = PlanTiming::free;
-    const int threads = opts.single_threaded ? 1 : c.planners;
+    const int threads = planning_threads();
     std::unique_ptr<Model> model;
     if (c.perfect_model) model = std::make_unique<PerfectModel>(ctx.problem, ctx.env, static_cast<std::size_t>(size) + 1);
     else if (c.sogp_model) model = std::make_unique<SogpModel>(ctx.problem, c.sogp);
@@ -309,7 +312,7 @@ learner::RunResult calibration_run(const RunContext& ctx, const char* what, Plan
     cal.seed = seed;
     DynaConfig c = config_for(cal);
     c.timing = timing;
-    const int threads = opts.single_threaded ? 1 : c.planners;
+    const int threads = planning_threads();
     std::printf("[%s dyna] calibrating: one %s run of %.0f s learning time (seed %llu, %d planning thread%s)...\n",
                 ctx.task.name, what, ctx.max_time_s, static_cast<unsigned long long>(seed), threads,
                 threads == 1 ? "" : "s");
@@ -364,8 +367,7 @@ uint64_t measure_lockstep_k(const RunContext& ctx, uint64_t k0) {
     const double k = extra_or_zero(r, "k_per_planned_step"), cpu = extra_or_zero(r, "planning_cpu_per_s");
     if (!(k >= 1) || !(cpu > 0))
         throw std::runtime_error("--calibrate lockstep-run: the lockstep run made no timed planning steps");
-    const int threads = opts.single_threaded ? 1 : opts.threads;
-    const auto kk = static_cast<uint64_t>(std::llround(threads * k / cpu));
+    const auto kk = static_cast<uint64_t>(std::llround(planning_threads() * k / cpu));
     std::printf("[%s dyna] realtime-equivalent: a lockstep run at K = %llu (%.0f s simulated, %.1f s wall) planned at "
                 "%.3f planning CPU-s per second -> K = %llu per %.3f s control step\n",
                 ctx.task.name, static_cast<unsigned long long>(k0), r.sim_time_s, r.wall_s, cpu,
@@ -386,7 +388,7 @@ uint64_t k_for(const RunContext& ctx, const DynaConfig& cfg) {
             std::printf("[%s dyna] realtime-equivalent: %.0f planning steps per CPU-second (%s, %d thread%s, "
                         "%ld-transition model) -> K = %llu per %.3f s control step\n",
                         ctx.task.name, rate, opts.single_threaded ? "single-threaded" : "parallel",
-                        opts.single_threaded ? 1 : cfg.planners, (opts.single_threaded || cfg.planners == 1) ? "" : "s",
+                        planning_threads(), planning_threads() == 1 ? "" : "s",
                         size, static_cast<unsigned long long>(k), ctx.problem.control_step_s);
         });
     if (calibration == Calibration::lockstep_run)
