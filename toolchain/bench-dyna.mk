@@ -2,19 +2,25 @@
 # planners' sustained rate is measured first, then each run is lockstep with K = rate x control
 # step), DYNA_RUNS runs per task, next to Table II's parallel-DYNA (14 threads) and
 # single-threaded-DYNA rows. Table: $(BUILD)/bench/dyna.txt; JSON and curves: $(BUILD)/bench/dyna/.
-# A run takes about its simulated time in wall-clock time on one free core (that is what
-# real-time-equivalent means), so the budgets below are kept just past the paper's rise times.
+# The budgets are kept just past the paper's rise times. The runs are lockstep, so their curves do
+# not depend on the machine's load; DYNA_JOBS runs at a time, one per core by default (more jobs
+# than cores make each planner slower per CPU-second, so the table's CPU/s would read high). The
+# five rows took 69 min on 2 cores (docs/RESULTS.md, "Learning results").
 #
-#   make bench-dyna                                   10 runs each of pendulum and cart-double-pole
-#   DYNA_TASKS="pendulum cartdoublepole twolink cartpole" DYNA_RUNS=10 DYNA_JOBS=1
-#   DYNA_MAX_TIME="pendulum=40 cartdoublepole=60 twolink=200 cartpole=600"
+#   make bench-dyna                        10 runs of each of Table II's parallel-DYNA rows: pendulum,
+#                                          cart-double-pole, two-link (twolink-grl: the reward as the
+#                                          authors' code computes it), cart-pole, and the cart-pole
+#                                          with the known reward (cartpole-known)
+#   DYNA_TASKS="pendulum cartdoublepole"   a subset (9 min)
+#   DYNA_MAX_TIME="cartpole=300"           another budget (defaults: pendulum 40, cartdoublepole 60,
+#                                          twolink(-grl) 200, cartpole 600, cartpole-known 150 s)
 #   DYNA_EXTRA="--calibrate realtime-run"   K from one real-time run of the budget per task instead
 #                                           (as long as the budget; nothing else may run meanwhile)
 #   DYNA_EXTRA="--calibrate lockstep-run"   K from the planning rate per CPU-second of one lockstep
 #                                           run of the budget per task (as long; at most one job per core)
-DYNA_TASKS ?= pendulum cartdoublepole
+DYNA_TASKS ?= pendulum cartdoublepole twolink-grl cartpole cartpole-known
 DYNA_RUNS ?= 10
-DYNA_JOBS ?= 1
+DYNA_JOBS ?= $(NPROC)
 DYNA_SEED ?= 1
 DYNA_MAX_TIME ?=
 DYNA_EXTRA ?=
@@ -24,3 +30,14 @@ bench-dyna: $(BUILD)/bin/learn
 	$(Q)TASKS="$(DYNA_TASKS)" RUNS=$(DYNA_RUNS) JOBS=$(DYNA_JOBS) SEED=$(DYNA_SEED) MAX_TIME="$(DYNA_MAX_TIME)" \
 	  EXTRA="$(DYNA_EXTRA)" toolchain/bench_dyna.sh $(BUILD)
 BENCHES += bench-dyna
+
+# make bench-fig6: Figure 6's data, DYNA rise time against K (lockstep, one planner), learned and
+# perfect model, on the pendulum and the cart-double-pole: $(BUILD)/bench/fig6/fig6.dat and fig6.png.
+# Not part of `make bench` (about 35 min on 2 cores). FIG6_KS, FIG6_RUNS, FIG6_MAX_TIME as above.
+FIG6_KS ?= 1000 3000 10000 30000 100000
+FIG6_RUNS ?= 3
+FIG6_MAX_TIME ?=
+
+.PHONY: bench-fig6
+bench-fig6: $(BUILD)/bin/learn
+	$(Q)KS="$(FIG6_KS)" RUNS=$(FIG6_RUNS) JOBS=$(NPROC) MAX_TIME="$(FIG6_MAX_TIME)" toolchain/fig6_dyna.sh $(BUILD)

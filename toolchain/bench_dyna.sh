@@ -6,27 +6,36 @@ build=$1
 learn=$build/bin/learn
 out=$build/bench/dyna
 mkdir -p "$out"
-tasks=${TASKS:-pendulum cartdoublepole}
+tasks=${TASKS:-pendulum cartdoublepole twolink-grl cartpole cartpole-known}
 runs=${RUNS:-10}
 jobs=${JOBS:-1}
 seed=${SEED:-1}
 extra=${EXTRA:-}
-declare -A budget=([pendulum]=40 [cartdoublepole]=60 [twolink]=200 [twolink-grl]=200 [cartpole]=600)
+declare -A budget=([pendulum]=40 [cartdoublepole]=60 [twolink]=200 [twolink-grl]=200 [cartpole]=600 [cartpole-known]=150)
+# cartpole-known: Table II's "known reward function" row, the one the paper gives on the cart-pole.
+declare -A task_of=([cartpole-known]=cartpole)
+declare -A flags_of=([cartpole-known]=--known-reward)
 for kv in ${MAX_TIME:-}; do budget[${kv%%=*}]=${kv#*=}; done
 # Table II: parallel DYNA (14 threads) rise (CI) end (CI); single-threaded DYNA rise end.
 # twolink-grl (the reward as the authors' code computes it) is compared with the two-link column.
 declare -A paper=([pendulum]="14.9 2.0 -832 6.6" [twolink]="82.6 8.3 -65.7 5.6" [twolink-grl]="82.6 8.3 -65.7 5.6"
-  [cartdoublepole]="25.8 4.1 100.6 0.3" [cartpole]="342 25 -521 143")
-declare -A single=([pendulum]="34.7 -817" [twolink]="429 -70.2" [twolink-grl]="429 -70.2" [cartdoublepole]="182 99.7" [cartpole]="837 -635")
+  [cartdoublepole]="25.8 4.1 100.6 0.3" [cartpole]="342 25 -521 143" [cartpole-known]="23.0 2.1 -298 4.8")
+declare -A single=([pendulum]="34.7 -817" [twolink]="429 -70.2" [twolink-grl]="429 -70.2" [cartdoublepole]="182 99.7"
+  [cartpole]="837 -635" [cartpole-known]="- -")
 
 field() { sed -E "s/.*\"$2\": (null|-?[0-9.eE+-]+).*/\1/" "$1" | grep -v '^\[' | grep -v '^\]' | head -1; }
 # One decimal for the table ("-" where the JSON has null: no run reached the threshold).
 num() { local v; v=$(field "$1" "$2"); if [[ "$v" =~ ^-?[0-9] ]]; then printf "%.1f" "$v"; else echo "-"; fi; }
+# Every name checked before the first run, not an hour into the batch.
+for t in $tasks; do
+  [[ -n "${budget[$t]:-}" ]] || { echo "bench_dyna.sh: unknown task '$t' (one of: ${!budget[*]})" >&2; exit 2; }
+done
 start=$(date +%s)
 for t in $tasks; do
-  echo "== $t: $runs runs, --max-time ${budget[$t]} s, --threads 1 --realtime-equivalent $extra"
-  nice -n 10 "$learn" run --task "$t" --algo dyna --threads 1 --realtime-equivalent --runs "$runs" \
-    --jobs "$jobs" --seed "$seed" --max-time "${budget[$t]}" --json "$out/$t.json" --csv "$out/$t.csv" $extra \
+  flags="${flags_of[$t]:-} $extra"
+  echo "== $t: $runs runs, --max-time ${budget[$t]} s, --threads 1 --realtime-equivalent $flags"
+  nice -n 10 "$learn" run --task "${task_of[$t]:-$t}" --algo dyna --threads 1 --realtime-equivalent --runs "$runs" \
+    --jobs "$jobs" --seed "$seed" --max-time "${budget[$t]}" --json "$out/$t.json" --csv "$out/$t.csv" $flags \
     | tee "$out/$t.log"
 done
 wall=$(( $(date +%s) - start ))
