@@ -33,7 +33,7 @@ BENCHES += bench-dyna
 
 # make bench-fig6: Figure 6's data, DYNA rise time against K (lockstep, one planner), learned and
 # perfect model, on the pendulum and the cart-double-pole: $(BUILD)/bench/fig6/fig6.dat and fig6.png.
-# Not part of `make bench` (about 35 min on 2 cores). FIG6_KS, FIG6_RUNS, FIG6_MAX_TIME as above.
+# Not part of `make bench` (42 min on 2 cores). FIG6_KS, FIG6_RUNS, FIG6_MAX_TIME as above.
 FIG6_KS ?= 1000 3000 10000 30000 100000
 FIG6_RUNS ?= 3
 FIG6_MAX_TIME ?=
