@@ -18,10 +18,11 @@
 #                                           (as long as the budget; nothing else may run meanwhile)
 #   DYNA_EXTRA="--calibrate lockstep-run"   K from the planning rate per CPU-second of one lockstep
 #                                           run of the budget per task (as long; at most one job per core)
-DYNA_TASKS ?= pendulum cartdoublepole twolink-grl cartpole cartpole-known
-DYNA_RUNS ?= 10
-DYNA_JOBS ?= $(NPROC)
-DYNA_SEED ?= 1
+# Empty: toolchain/bench_dyna.sh's defaults, the ones above (jobs: nproc; seed 1).
+DYNA_TASKS ?=
+DYNA_RUNS ?=
+DYNA_JOBS ?=
+DYNA_SEED ?=
 DYNA_MAX_TIME ?=
 DYNA_EXTRA ?=
 
@@ -34,10 +35,11 @@ BENCHES += bench-dyna
 # make bench-fig6: Figure 6's data, DYNA rise time against K (lockstep, one planner), learned and
 # perfect model, on the pendulum and the cart-double-pole: $(BUILD)/bench/fig6/fig6.dat and fig6.png.
 # Not part of `make bench` (42 min on 2 cores). FIG6_KS, FIG6_RUNS, FIG6_MAX_TIME as above.
-FIG6_KS ?= 1000 3000 10000 30000 100000
-FIG6_RUNS ?= 3
+# Empty: toolchain/fig6_dyna.sh's defaults (K 1000 3000 10000 30000 100000, 3 runs, 45 s and 60 s).
+FIG6_KS ?=
+FIG6_RUNS ?=
 FIG6_MAX_TIME ?=
 
 .PHONY: bench-fig6
 bench-fig6: $(BUILD)/bin/learn
-	$(Q)KS="$(FIG6_KS)" RUNS=$(FIG6_RUNS) JOBS=$(NPROC) MAX_TIME="$(FIG6_MAX_TIME)" toolchain/fig6_dyna.sh $(BUILD)
+	$(Q)KS="$(FIG6_KS)" RUNS=$(FIG6_RUNS) MAX_TIME="$(FIG6_MAX_TIME)" toolchain/fig6_dyna.sh $(BUILD)

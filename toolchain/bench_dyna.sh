@@ -8,7 +8,7 @@ out=$build/bench/dyna
 mkdir -p "$out"
 tasks=${TASKS:-pendulum cartdoublepole twolink-grl cartpole cartpole-known}
 runs=${RUNS:-10}
-jobs=${JOBS:-1}
+jobs=${JOBS:-$(nproc)}  # one per core
 seed=${SEED:-1}
 extra=${EXTRA:-}
 declare -A budget=([pendulum]=40 [cartdoublepole]=60 [twolink]=200 [twolink-grl]=200 [cartpole]=600 [cartpole-known]=150)

@@ -8,9 +8,9 @@ learn=$build/bin/learn
 out=$build/bench/fig6
 mkdir -p "$out"
 tasks=${TASKS:-pendulum cartdoublepole}
-ks=${KS:-64 256 1024 4096 16384}
+ks=${KS:-1000 3000 10000 30000 100000}
 runs=${RUNS:-3}
-jobs=${JOBS:-2}
+jobs=${JOBS:-$(nproc)}  # one per core
 declare -A budget=([pendulum]=45 [cartdoublepole]=60)
 for kv in ${MAX_TIME:-}; do budget[${kv%%=*}]=${kv#*=}; done
 field() { sed -E "s/.*\"$2\": (null|-?[0-9.eE+-]+).*/\1/" "$1" | grep -v '^\[' | grep -v '^\]' | head -1; }

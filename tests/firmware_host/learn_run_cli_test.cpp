@@ -67,6 +67,9 @@ void check_named_error(const std::string& args, const char* error) {
 
 }  // namespace
 
+// A short DYNA batch of two pendulum runs, for the calibrations.
+const std::string kCalibratedBatch = "run --task pendulum --algo dyna --max-time 2 --seed 3 --table-bits 16 --runs 2 --quiet ";
+
 TEST_GROUP(LearnRunCli) {
     std::string dir;
     void setup() override {
@@ -78,18 +81,15 @@ TEST_GROUP(LearnRunCli) {
     void teardown() override {
         if (!dir.empty()) system(("rm -rf " + dir).c_str());
     }
-    // A calibrated batch's runs (its CSV, cal_csv) are the lockstep runs of the same batch at k.
-    void check_runs_are_the_lockstep_runs_at(const std::string& batch, long k, const std::string& cal_csv) {
-        const auto again = run_program("learn", batch + "--jobs 1 --lockstep " + std::to_string(k) + " --csv " + dir + "/k.csv");
+    // A calibrated batch's runs (its CSV, cal_csv) are the lockstep runs of kCalibratedBatch at k.
+    void check_runs_are_the_lockstep_runs_at(long k, const std::string& cal_csv) {
+        const auto again = run_program("learn", kCalibratedBatch + "--jobs 1 --lockstep " + std::to_string(k) + " --csv " + dir + "/k.csv");
         CHECK_EQUAL_TEXT(0, again.status, again.out.c_str());
         const std::string cal = file_text(cal_csv);
         CHECK(cal.find("pendulum,dyna,2,") != std::string::npos);
         STRCMP_EQUAL(cal.c_str(), file_text(dir + "/k.csv").c_str());
     }
 };
-
-// A short DYNA batch of two pendulum runs, for the calibrations.
-const std::string kCalibratedBatch = "run --task pendulum --algo dyna --max-time 2 --seed 3 --table-bits 16 --runs 2 --quiet ";
 
 TEST(LearnRunCli, a_batch_from_run_three_repeats_run_three_of_a_batch_from_one) {
     if (!have_program("learn")) return;
@@ -205,7 +205,7 @@ TEST(LearnRunCli, a_realtime_run_calibration_runs_once_and_its_runs_are_the_lock
     CHECK_TEXT(at != std::string::npos, r.out.c_str());
     const long k = std::stol(r.out.substr(at + 7));
     CHECK(k > 0);
-    check_runs_are_the_lockstep_runs_at(kCalibratedBatch, k, dir + "/cal.csv");
+    check_runs_are_the_lockstep_runs_at(k, dir + "/cal.csv");
 }
 
 TEST(LearnRunCli, a_lockstep_run_calibration_sets_k_to_its_planning_rate_per_cpu_second_and_runs_at_that_k) {
@@ -229,7 +229,7 @@ TEST(LearnRunCli, a_lockstep_run_calibration_sets_k_to_its_planning_rate_per_cpu
     CHECK_TEXT(cpu > 0, r.out.c_str());
     DOUBLES_EQUAL(k0 / cpu, static_cast<double>(k), 0.0006 / cpu * (k0 / cpu) + 1);
     LONGS_EQUAL(k, std::lround(json_field(file_text(dir + "/lcal.json"), "k_chosen")));
-    check_runs_are_the_lockstep_runs_at(kCalibratedBatch, k, dir + "/lcal.csv");
+    check_runs_are_the_lockstep_runs_at(k, dir + "/lcal.csv");
 }
 
 TEST(LearnRunCli, a_realtime_run_that_plans_in_test_trials_gives_them_their_wall_clock_time_as_a_rig_would) {
