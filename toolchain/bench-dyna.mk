@@ -1,35 +1,40 @@
 # make bench-dyna: parallel DYNA with ONE planning thread, real-time-equivalent timing (the
-# planners' sustained rate is measured first, then each run is lockstep with K = rate x control
-# step), DYNA_RUNS runs per task, next to Table II's parallel-DYNA (14 threads) and
-# single-threaded-DYNA rows. Table: $(BUILD)/bench/dyna.txt; JSON and curves: $(BUILD)/bench/dyna/.
+# planners' sustained rate is measured first, by default over one lockstep learning run per task,
+# then each run is lockstep with K = rate x control step), DYNA_RUNS runs per task, next to
+# Table II's parallel-DYNA (14 threads) and single-threaded-DYNA rows. Table:
+# $(BUILD)/bench/dyna.txt; JSON and curves: $(BUILD)/bench/dyna/.
 # The budgets are kept just past the paper's rise times. The runs are lockstep, so their curves do
 # not depend on the machine's load; DYNA_JOBS runs at a time, one per core by default (more jobs
 # than cores make each planner slower per CPU-second, so the table's CPU/s would read high). The
-# five rows took 69 min on 2 cores (docs/RESULTS.md, "Learning results").
+# five rows took 103 min on 2 cores, calibrations included (docs/RESULTS.md, "Learning results").
 #
 #   make bench-dyna                        10 runs of each of Table II's parallel-DYNA rows: pendulum,
 #                                          cart-double-pole, two-link (twolink-grl: the reward as the
 #                                          authors' code computes it), cart-pole, and the cart-pole
 #                                          with the known reward (cartpole-known)
-#   DYNA_TASKS="pendulum cartdoublepole"   a subset (9 min)
+#   DYNA_TASKS="pendulum cartdoublepole"   a subset (11 min)
 #   DYNA_MAX_TIME="cartpole=300"           another budget (defaults: pendulum 40, cartdoublepole 60,
 #                                          twolink(-grl) 200, cartpole 600, cartpole-known 150 s)
-#   DYNA_EXTRA="--calibrate realtime-run"   K from one real-time run of the budget per task instead
-#                                           (as long as the budget; nothing else may run meanwhile)
-#   DYNA_EXTRA="--calibrate lockstep-run"   K from the planning rate per CPU-second of one lockstep
-#                                           run of the budget per task (as long; at most one job per core)
+#   DYNA_CALIBRATE=random-model            K from the planning rate on a model of random-action
+#                                          transitions (seconds, not a run; its runs planned 0.58-1.02
+#                                          CPU-s per second by task) instead of one lockstep run of the
+#                                          budget (lockstep-run, the default; at most one job per core)
+#   DYNA_CALIBRATE=realtime-run            K from one real-time run of the budget per task (nothing
+#                                          else may run meanwhile)
+#   DYNA_EXTRA="--plan-in-tests"           more flags for every run
 # Empty: toolchain/bench_dyna.sh's defaults, the ones above (jobs: nproc; seed 1).
 DYNA_TASKS ?=
 DYNA_RUNS ?=
 DYNA_JOBS ?=
 DYNA_SEED ?=
 DYNA_MAX_TIME ?=
+DYNA_CALIBRATE ?=
 DYNA_EXTRA ?=
 
 .PHONY: bench-dyna
 bench-dyna: $(BUILD)/bin/learn
 	$(Q)TASKS="$(DYNA_TASKS)" RUNS=$(DYNA_RUNS) JOBS=$(DYNA_JOBS) SEED=$(DYNA_SEED) MAX_TIME="$(DYNA_MAX_TIME)" \
-	  EXTRA="$(DYNA_EXTRA)" toolchain/bench_dyna.sh $(BUILD)
+	  CALIBRATE=$(DYNA_CALIBRATE) EXTRA="$(DYNA_EXTRA)" toolchain/bench_dyna.sh $(BUILD)
 BENCHES += bench-dyna
 
 # make bench-fig6: Figure 6's data, DYNA rise time against K (lockstep, one planner), learned and

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Parallel DYNA, one planning thread, real-time-equivalent, next to Table II (see bench-dyna.mk).
-# Usage: bench_dyna.sh BUILD_DIR   (env: TASKS, RUNS, JOBS, SEED, MAX_TIME="task=s ...", EXTRA=flags)
+# Usage: bench_dyna.sh BUILD_DIR   (env: TASKS, RUNS, JOBS, SEED, MAX_TIME="task=s ...", CALIBRATE, EXTRA=flags)
 set -euo pipefail
 build=$1
 learn=$build/bin/learn
@@ -11,6 +11,10 @@ runs=${RUNS:-10}
 jobs=${JOBS:-$(nproc)}  # one per core
 seed=${SEED:-1}
 extra=${EXTRA:-}
+# K from one lockstep learning run's planning rate per CPU-second: its runs plan about one core's
+# worth on every task (0.95-1.11x a real-time run's K), where with the random-action model's rate
+# they planned 0.58-1.02 CPU-s per second by task (docs/RESULTS.md, "Learning results").
+calibrate=${CALIBRATE:-lockstep-run}
 declare -A budget=([pendulum]=40 [cartdoublepole]=60 [twolink]=200 [twolink-grl]=200 [cartpole]=600 [cartpole-known]=150)
 # cartpole-known: Table II's "known reward function" row, the one the paper gives on the cart-pole.
 declare -A task_of=([cartpole-known]=cartpole)
@@ -32,7 +36,7 @@ for t in $tasks; do
 done
 start=$(date +%s)
 for t in $tasks; do
-  flags="${flags_of[$t]:-} $extra"
+  flags="--calibrate $calibrate ${flags_of[$t]:-} $extra"
   echo "== $t: $runs runs, --max-time ${budget[$t]} s, --threads 1 --realtime-equivalent $flags"
   nice -n 10 "$learn" run --task "${task_of[$t]:-$t}" --algo dyna --threads 1 --realtime-equivalent --runs "$runs" \
     --jobs "$jobs" --seed "$seed" --max-time "${budget[$t]}" --json "$out/$t.json" --csv "$out/$t.csv" $flags \
@@ -41,8 +45,8 @@ done
 wall=$(( $(date +%s) - start ))
 {
   echo
-  echo "Parallel DYNA with ONE planning thread, real-time-equivalent, $runs runs per task (paper: 25 runs,"
-  echo "14 threads), seed $seed, $wall s wall, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+  echo "Parallel DYNA with ONE planning thread, real-time-equivalent (--calibrate $calibrate), $runs runs per task"
+  echo "(paper: 25 runs, 14 threads), seed $seed, $wall s wall, load average $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "(CPU/s: the planner's CPU seconds per second planned in; above 1, the runs planned more than one"
   echo "core of this machine made in real time, and the calibration's K was optimistic for this task)"
   printf "%-15s %6s %8s %6s | %-15s %-15s | %-15s %-15s | %-13s | %s\n" task budget K/step CPU/s "rise paper-14" \
