@@ -16,9 +16,9 @@
 #   DYNA_MAX_TIME="cartpole=300"           another budget (defaults: pendulum 40, cartdoublepole 60,
 #                                          twolink(-grl) 200, cartpole 600, cartpole-known 150 s)
 #   DYNA_CALIBRATE=random-model            K from the planning rate on a model of random-action
-#                                          transitions (seconds, not a run; its runs planned 0.58-1.02
-#                                          CPU-s per second by task) instead of one lockstep run of the
-#                                          budget (lockstep-run, the default; at most one job per core)
+#                                          transitions (seconds, not a run) instead of one lockstep run
+#                                          of the budget (lockstep-run, the default, and why: bench_dyna.sh;
+#                                          at most one job per core)
 #   DYNA_CALIBRATE=realtime-run            K from one real-time run of the budget per task (nothing
 #                                          else may run meanwhile)
 #   DYNA_EXTRA="--plan-in-tests"           more flags for every run
