@@ -27,9 +27,9 @@ declare -A paper=([pendulum]="14.9 2.0 -832 6.6" [twolink]="82.6 8.3 -65.7 5.6" 
 declare -A single=([pendulum]="34.7 -817" [twolink]="429 -70.2" [twolink-grl]="429 -70.2" [cartdoublepole]="182 99.7"
   [cartpole]="837 -635" [cartpole-known]="- -")
 
-field() { sed -E "s/.*\"$2\": (null|-?[0-9.eE+-]+).*/\1/" "$1" | grep -v '^\[' | grep -v '^\]' | head -1; }
+source "${BASH_SOURCE%/*}/json_field.sh"
 # One decimal for the table ("-" where the JSON has null: no run reached the threshold).
-num() { local v; v=$(field "$1" "$2"); if [[ "$v" =~ ^-?[0-9] ]]; then printf "%.1f" "$v"; else echo "-"; fi; }
+num() { local v; v=$(json_field "$1" "$2"); if [[ "$v" =~ ^-?[0-9] ]]; then printf "%.1f" "$v"; else echo "-"; fi; }
 # Every name checked before the first run, not an hour into the batch.
 for t in $tasks; do
   [[ -n "${budget[$t]:-}" ]] || { echo "bench_dyna.sh: unknown task '$t' (one of: ${!budget[*]})" >&2; exit 2; }
@@ -55,12 +55,12 @@ wall=$(( $(date +%s) - start ))
     f=$out/$t.json
     read -r pr prc pe pec <<<"${paper[$t]}"
     read -r sr se <<<"${single[$t]}"
-    k=$(field "$f" k_chosen)  # the K the runs used (a log's first "K = " may be a calibration's start)
+    k=$(json_field "$f" k_chosen)  # the K the runs used (a log's first "K = " may be a calibration's start)
     [[ "$k" =~ ^[0-9] ]] && k=$(printf "%.0f" "$k") || k=-
-    cpu=$(field "$f" planning_cpu_per_s)
+    cpu=$(json_field "$f" planning_cpu_per_s)
     [[ "$cpu" =~ ^[0-9] ]] && cpu=$(printf "%.2f" "$cpu") || cpu=-
     printf "%-15s %6s %8s %6s | %-15s %-15s | %-15s %-15s | %-13s | %s/%s\n" "$t" "${budget[$t]}" "${k:--}" "$cpu" \
       "$pr ($prc)" "$(num "$f" rise_mean) ($(num "$f" rise_ci95))" "$pe ($pec)" \
-      "$(num "$f" end_mean) ($(num "$f" end_ci95))" "$sr / $se" "$(field "$f" rise_reached)" "$(field "$f" runs)"
+      "$(num "$f" end_mean) ($(num "$f" end_ci95))" "$sr / $se" "$(json_field "$f" rise_reached)" "$(json_field "$f" runs)"
   done
 } | tee "$build/bench/dyna.txt"

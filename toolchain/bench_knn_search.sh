@@ -11,7 +11,7 @@ cases=${CASES:-pendulum:300 pendulum:600 pendulum:1500 twolink:4000 twolink:8000
 rounds=${ROUNDS:-2}
 secs=${SECONDS_EACH:-3}
 
-field() { sed -E "s/.*\"$2\": \"?([a-z]+|-?[0-9.eE+-]+)\"?.*/\1/" "$1"; }
+source "${BASH_SOURCE%/*}/json_field.sh"
 start=$(date +%s)
 load0=$(cut -d' ' -f1 /proc/loadavg)
 # Each round runs the three ways one after another, so that the machine's drift falls on all alike.
@@ -28,11 +28,11 @@ mean() { awk '{ s += $1 } END { printf "%.0f", s / NR }'; }
 rows=()
 for c in $cases; do
   t=${c%%:*}; n=${c##*:}
-  walk=$(for r in $(seq 1 "$rounds"); do field "$out/$t-$n-walk-$r.json" updates_per_cpu_s; done | mean)
-  scan=$(for r in $(seq 1 "$rounds"); do field "$out/$t-$n-scan-$r.json" updates_per_cpu_s; done | mean)
-  auto=$(for r in $(seq 1 "$rounds"); do field "$out/$t-$n-automatic-$r.json" updates_per_cpu_s; done | mean)
+  walk=$(for r in $(seq 1 "$rounds"); do json_field "$out/$t-$n-walk-$r.json" updates_per_cpu_s; done | mean)
+  scan=$(for r in $(seq 1 "$rounds"); do json_field "$out/$t-$n-scan-$r.json" updates_per_cpu_s; done | mean)
+  auto=$(for r in $(seq 1 "$rounds"); do json_field "$out/$t-$n-automatic-$r.json" updates_per_cpu_s; done | mean)
   j=$out/$t-$n-automatic-1.json
-  trees=$(field "$j" trees); scanned=$(field "$j" trees_scanned); frac=$(field "$j" walk_fraction)
+  trees=$(json_field "$j" trees); scanned=$(json_field "$j" trees_scanned); frac=$(json_field "$j" walk_fraction)
   verdict=walk; [[ "$scanned" == "$trees" ]] && verdict=scan
   [[ "$scanned" != 0 && "$scanned" != "$trees" ]] && verdict="scan $scanned/$trees"
   better=walk; awk -v s="$scan" -v w="$walk" 'BEGIN { exit !(s > w) }' && better=scan

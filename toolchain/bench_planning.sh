@@ -13,7 +13,7 @@ cg=${CALLGRIND:-1}
 steps=3000  # planning steps per callgrind run (a 100k model is filled at valgrind speed first)
 if [[ "$cg" == 1 ]] && ! command -v valgrind >/dev/null; then echo "valgrind missing: no instruction counts"; cg=0; fi
 
-field() { sed -E "s/.*\"$2\": (null|-?[0-9.eE+-]+).*/\1/" "$1"; }
+source "${BASH_SOURCE%/*}/json_field.sh"
 start=$(date +%s)
 load0=$(cut -d' ' -f1 /proc/loadavg)
 rows=()
@@ -42,8 +42,8 @@ for t in $tasks; do
         END { printf "%.0f %.0f %.0f %.0f %.0f\n", total/steps, knn/steps, reg/steps, q/steps, bcm/steps }')
     fi
     j1=$out/$t-$n-P1.json; j2=$out/$t-$n-P2.json
-    ghz=$(field "$j1" core_ghz); ups=$(field "$j1" updates_per_cpu_s)
-    kus=$(field "$j1" knn_us); rus=$(field "$j1" regression_us); qus=$(field "$j1" q_update_us)
+    ghz=$(json_field "$j1" core_ghz); ups=$(json_field "$j1" updates_per_cpu_s)
+    kus=$(json_field "$j1" knn_us); rus=$(json_field "$j1" regression_us); qus=$(json_field "$j1" q_update_us)
     # Instructions per cycle without hardware counters: callgrind's instructions over the cycles
     # that the P = 1 rate (and the split's times) give at the core clock the bench measured.
     ipc="-"
@@ -55,8 +55,8 @@ for t in $tasks; do
           printf "%.1f %.1f/%.1f/%.1f", ir * ups / (c * 1e6), kn / (kus * c), (ir - kn - q) / (rus * c), q / (qus * c) }')
     fi
     rows+=("$(printf "%-15s %7s | %9.0f %9.0f | %9.0f %9.0f | %6.2f %6.2f %6.2f | %7s %6s %6s %6s %6s | %s" "$t" "$n" \
-      "$(field "$j1" updates_per_s)" "$ups" \
-      "$(field "$j2" updates_per_s)" "$(field "$j2" updates_per_cpu_s)" \
+      "$(json_field "$j1" updates_per_s)" "$ups" \
+      "$(json_field "$j2" updates_per_s)" "$(json_field "$j2" updates_per_cpu_s)" \
       "$kus" "$rus" "$qus" \
       "$ir" "$knn_ir" "$reg_ir" "$q_ir" "$bcm" "$ipc")")
   done

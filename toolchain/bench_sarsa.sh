@@ -34,8 +34,7 @@ for t in "${tasks[@]}"; do
 done
 wall=$(( $(date +%s) - start ))
 
-# One JSON object per line (learn writes them so): pull a numeric field.
-field() { sed -E "s/.*\"$2\": (null|-?[0-9.eE+-]+).*/\1/" "$1" | grep -v '^\[' | grep -v '^\]' | head -1; }
+source "${BASH_SOURCE%/*}/json_field.sh"
 {
   echo
   echo "SARSA(lambda), $runs runs per task (paper: 25), seed $seed, $wall s wall"
@@ -44,8 +43,8 @@ field() { sed -E "s/.*\"$2\": (null|-?[0-9.eE+-]+).*/\1/" "$1" | grep -v '^\[' |
   for t in "${tasks[@]}"; do
     f=$out/$t.json
     read -r pr prc pe pec <<<"${paper[$t]}"
-    rm_=$(field "$f" rise_mean); rc=$(field "$f" rise_ci95); em=$(field "$f" end_mean); ec=$(field "$f" end_ci95)
-    reached=$(field "$f" rise_reached); n=$(field "$f" runs)
+    rm_=$(json_field "$f" rise_mean); rc=$(json_field "$f" rise_ci95); em=$(json_field "$f" end_mean); ec=$(json_field "$f" end_ci95)
+    reached=$(json_field "$f" rise_reached); n=$(json_field "$f" runs)
     verdict=$(awk -v pr="$pr" -v prc="$prc" -v rm="$rm_" -v pe="$pe" -v pec="$pec" -v em="$em" 'BEGIN {
       v = "";
       if (rm == "null") v = v "rise (not reached)";

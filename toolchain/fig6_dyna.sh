@@ -13,7 +13,7 @@ runs=${RUNS:-3}
 jobs=${JOBS:-$(nproc)}  # one per core
 declare -A budget=([pendulum]=45 [cartdoublepole]=60)
 for kv in ${MAX_TIME:-}; do budget[${kv%%=*}]=${kv#*=}; done
-field() { sed -E "s/.*\"$2\": (null|-?[0-9.eE+-]+).*/\1/" "$1" | grep -v '^\[' | grep -v '^\]' | head -1; }
+source "${BASH_SOURCE%/*}/json_field.sh"
 dat=$out/fig6.dat
 if [[ "${PLOT_ONLY:-0}" != 1 ]]; then  # PLOT_ONLY=1: redraw from an existing fig6.dat
 echo "# task model K rise_mean rise_ci95 reached runs budget_s" >"$dat"
@@ -24,7 +24,7 @@ for t in $tasks; do
       j=$out/$t-$model-$k.json
       nice -n 10 "$learn" run --task "$t" --algo dyna --threads 1 --lockstep "$k" $flag --runs "$runs" --jobs "$jobs" \
         --max-time "${budget[$t]}" --json "$j" --quiet >/dev/null
-      echo "$t $model $k $(field "$j" rise_mean) $(field "$j" rise_ci95) $(field "$j" rise_reached) $(field "$j" runs) ${budget[$t]}" | tee -a "$dat"
+      echo "$t $model $k $(json_field "$j" rise_mean) $(json_field "$j" rise_ci95) $(json_field "$j" rise_reached) $(json_field "$j" runs) ${budget[$t]}" | tee -a "$dat"
     done
   done
 done
