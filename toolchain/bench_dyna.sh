@@ -28,8 +28,8 @@ declare -A single=([pendulum]="34.7 -817" [twolink]="429 -70.2" [twolink-grl]="4
   [cartpole]="837 -635" [cartpole-known]="- -")
 
 source "${BASH_SOURCE%/*}/json_field.sh"
-# One decimal for the table ("-" where the JSON has null: no run reached the threshold).
-num() { local v; v=$(json_field "$1" "$2"); if [[ "$v" =~ ^-?[0-9] ]]; then printf "%.1f" "$v"; else echo "-"; fi; }
+# A field in printf format FMT for the table ("-" where the JSON has null: no run reached the threshold).
+num() { local v; v=$(json_field "$1" "$2"); if [[ "$v" =~ ^-?[0-9] ]]; then printf "${3:-%.1f}" "$v"; else echo "-"; fi; }
 # Every name checked before the first run, not an hour into the batch.
 for t in $tasks; do
   [[ -n "${budget[$t]:-}" ]] || { echo "bench_dyna.sh: unknown task '$t' (one of: ${!budget[*]})" >&2; exit 2; }
@@ -55,11 +55,9 @@ wall=$(( $(date +%s) - start ))
     f=$out/$t.json
     read -r pr prc pe pec <<<"${paper[$t]}"
     read -r sr se <<<"${single[$t]}"
-    k=$(json_field "$f" k_chosen)  # the K the runs used (a log's first "K = " may be a calibration's start)
-    [[ "$k" =~ ^[0-9] ]] && k=$(printf "%.0f" "$k") || k=-
-    cpu=$(json_field "$f" planning_cpu_per_s)
-    [[ "$cpu" =~ ^[0-9] ]] && cpu=$(printf "%.2f" "$cpu") || cpu=-
-    printf "%-15s %6s %8s %6s | %-15s %-15s | %-15s %-15s | %-13s | %s/%s\n" "$t" "${budget[$t]}" "${k:--}" "$cpu" \
+    # k_chosen: the K the runs used (a log's first "K = " may be a calibration's start).
+    printf "%-15s %6s %8s %6s | %-15s %-15s | %-15s %-15s | %-13s | %s/%s\n" "$t" "${budget[$t]}" \
+      "$(num "$f" k_chosen %.0f)" "$(num "$f" planning_cpu_per_s %.2f)" \
       "$pr ($prc)" "$(num "$f" rise_mean) ($(num "$f" rise_ci95))" "$pe ($pec)" \
       "$(num "$f" end_mean) ($(num "$f" end_ci95))" "$sr / $se" "$(json_field "$f" rise_reached)" "$(json_field "$f" runs)"
   done
