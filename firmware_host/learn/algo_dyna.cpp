@@ -553,6 +553,10 @@ const bool registered = register_algo({
         return std::make_unique<OwnedDynaAgent>(ctx, cfg, k, opts.realtime);
     },
     false,
+    [] {
+        sync_shared();
+        return opts.lockstep < 0 && !opts.realtime;
+    },
 });
 
 }  // namespace

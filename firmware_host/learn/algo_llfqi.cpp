@@ -214,6 +214,7 @@ const bool registered = register_algo({
         return std::make_unique<ReportingLlfqi>(std::move(a), c.k_per_step);
     },
     false,
+    [] { return shared().lockstep < 0; },
 });
 
 }  // namespace

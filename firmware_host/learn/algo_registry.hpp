@@ -56,6 +56,9 @@ struct AlgoInfo {
     std::function<std::unique_ptr<learner::Agent>(const RunContext&)> make;
     // True when results are identical for the same seeds whatever --jobs is (no free-running threads).
     bool deterministic = true;
+    // After parsing, when selected: true when its runs measure a K (--realtime-equivalent), the
+    // only case --calibration-file applies to. Empty: never.
+    std::function<bool()> calibrates;
 };
 
 // Returns true (for `static const bool registered = register_algo(...)`). A second registration

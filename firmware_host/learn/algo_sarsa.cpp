@@ -17,6 +17,7 @@ const bool registered = register_algo({
                                                      learner::SarsaConfig::from(ctx.problem), ctx.seed);
     },
     true,
+    {},
 });
 
 }  // namespace

@@ -24,6 +24,8 @@ struct RunOptions {
     std::optional<double> q_init;                          // initial Q override (spread 0)
     bool quiet = false;
     double progress_every_s = 60;  // a progress line within a run at most this often (0: every test trial)
+    std::string calibration_file;  // --calibration-file (realtime_equivalent.hpp)
+    std::string identity;          // the options but the per-run ones: whose Ks the calibration file holds
 };
 
 struct RolloutOptions {

@@ -2,13 +2,35 @@
 // that print the plants' trajectories for checking our physics against the paper's.
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
+#include <iterator>
+#include <sstream>
 #include <string>
 
 #include "firmware_host/learn/algo_registry.hpp"
 #include "firmware_host/learn/commands.hpp"
 
 using namespace rtdyna::fw::learn;
+
+namespace {
+
+// The options given to `learn run` but those that differ between the runs of one sweep cell, as
+// one line: the configuration a --calibration-file's Ks belong to.
+std::string run_identity(const CLI::App& run) {
+    static const char* const kPerRun[] = {"runs", "first-run", "seed", "json", "csv", "jobs", "quiet",
+                                          "progress-every", "calibration-file"};
+    std::istringstream in(run.config_to_str(false, false));
+    std::string line, out;
+    while (std::getline(in, line)) {
+        const std::string key = line.substr(0, line.find('='));
+        if (line.empty() || std::find(std::begin(kPerRun), std::end(kPerRun), key) != std::end(kPerRun)) continue;
+        out += (out.empty() ? "" : " ") + line;
+    }
+    return out;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
     CLI::App app{"learn: accelerated-time learning experiments on the paper's simulated tasks"};
@@ -42,6 +64,11 @@ int main(int argc, char** argv) {
                     "within a run, a progress line (stderr) at most every this many seconds of wall time, "
                     "at a test trial's end (0: every test trial)")
         ->capture_default_str();
+    run->add_option("--calibration-file", ro.calibration_file,
+                    "--realtime-equivalent: keep the measured K in FILE (and a lock in FILE.lock) for later runs "
+                    "of the same options, other processes too; the first run measures, the others read it (a "
+                    "sweep cell's runs share one K). A FILE of other options is refused. Every option but --runs, "
+                    "--first-run, --seed, --json, --csv, --jobs, --quiet and --progress-every must match");
     for (const AlgoInfo* a : all_algos())
         if (a->add_options) a->add_options(*run);
 
@@ -100,7 +127,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "learn: %s\n", e.what());
         return 2;
     }
-    if (run->parsed()) return run_command(ro);
+    if (run->parsed()) {
+        ro.identity = run_identity(*run);
+        return run_command(ro);
+    }
     if (rollout->parsed()) return rollout_command(rl);
     if (list->parsed()) return list_command();
     if (hash->parsed()) return hashstats_command(hs);

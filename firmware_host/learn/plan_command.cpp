@@ -83,6 +83,9 @@ int plan_command() {
     if (c.runs < 1) return fail("plan", "--runs must be >= 1");
     if (c.threads < 1) return fail("plan", "--threads must be >= 1");
     if (po.jobs < 1) return fail("plan", "--jobs must be >= 1");
+    if (c.calibrate != "lockstep-run" && c.calibrate != "random-model")
+        return fail("plan", "--calibrate must be lockstep-run or random-model, not '" + c.calibrate +
+                                "' (realtime-run needs the machine to itself, not a sweep's other jobs)");
     for (const std::string& item : split(po.max_time)) {
         const std::size_t eq = item.find('=');
         const std::string v = eq == std::string::npos ? item : item.substr(eq + 1);
@@ -246,6 +249,12 @@ void add_reproduction_commands(CLI::App& app) {
                   "budget), comma-separated "
                   "(default: per task)");
     p->add_option("--threads", po.cfg.threads, "planning/evaluation threads of the parallel rows")
+        ->capture_default_str();
+    p->add_option("--calibrate", po.cfg.calibrate,
+                  "how the DYNA rows' runs measure the K that stands for real time: lockstep-run (one lockstep "
+                  "learning run per cell, kept in the cell's calibration.txt for its other runs) or random-model "
+                  "(each run a few seconds on a random-action model: cheaper, but in the reduced sweep its runs "
+                  "planned 0.57-0.86 CPU-s per second on the two-link and the cart-poles, docs/RESULTS.md)")
         ->capture_default_str();
     p->add_option("--rows", po.rows,
                   "rows, comma-separated (default all): sarsa, dyna, llfqi, dyna-single, sogp, dyna-mean, "

@@ -10,8 +10,19 @@
 
 namespace rtdyna::fw::learn {
 
+// `learn run --calibration-file FILE`: the Ks calibrated_k measures are kept in FILE and read back
+// by later runs of the same configuration, in this process or another (the runs of one cell of a
+// `learn plan` sweep then share one measurement: the first to take FILE.lock measures, the others
+// wait for it). `identity` names the configuration (the run's options but for those that differ
+// between runs of one cell); a FILE made by another is refused, so a K is never reused for a
+// configuration it was not measured on. Call once, before any run starts. Returns "" or a one-line
+// error: FILE unreadable, not a calibration file, or another configuration's.
+std::string use_calibration_file(const std::string& path, const std::string& identity);
+
 // K measured once per (key, task) by measure() and reused. Thread-safe (runs of --jobs share the
-// cache); the first caller measures while the others wait, so a measurement runs alone.
+// cache); the first caller measures while the others wait, so a measurement runs alone. With a
+// calibration file, a K found there is used as it is, and a K measured is added to it (by rename,
+// so a killed run leaves the old file whole); a file that turned bad meanwhile throws.
 uint64_t calibrated_k(const RunContext& ctx, const std::string& key, const std::function<uint64_t()>& measure);
 
 // rate(size): updates per second on a model of `size` transitions. report(rate, size, k): one line

@@ -175,40 +175,58 @@ std::vector<SweepRow> sweep_rows(const PlanConfig& cfg) {
 }
 
 std::vector<PlannedRun> plan_runs(const PlanConfig& cfg) {
-    std::vector<PlannedRun> out;
-    for (const SweepRow& row : sweep_rows(cfg)) {
+    struct Cell {
+        const SweepRow* row;
+        std::string task;
+        int runs;
+    };
+    const std::vector<SweepRow> rows = sweep_rows(cfg);
+    std::vector<Cell> cells;
+    int most = 0;
+    for (const SweepRow& row : rows) {
         const int runs = (!row.table2 && cfg.fig6_runs > 0) ? cfg.fig6_runs : cfg.runs;
-        for (const std::string& column : row.tasks) {
-            const std::string task = column == "twolink" ? cfg.twolink_task : column;
-            for (int i = 0; i < runs; ++i) {
-                PlannedRun r;
-                r.row = row.id;
-                r.task = task;
-                r.seed = cfg.seed + static_cast<uint64_t>(i);
-                const std::string folder = cfg.dir + "/" + row.id + "/" + task;
-                r.stem = folder + "/seed-" + std::to_string(r.seed);
-                std::string c = "[ -e " + shq(r.stem + ".json") + " ] || { mkdir -p " + shq(folder) + " && " + shq(cfg.bin) + " run --task " + task +
-                                " --algo " + row.algo + (row.flags.empty() ? "" : " " + row.flags) +
-                                " --runs 1 --seed " + std::to_string(r.seed) + " --quiet";
-                const auto by_row = cfg.max_time_by_row.find(row.id);
-                std::optional<double> mt =
-                    by_row != cfg.max_time_by_row.end() ? std::optional<double>(by_row->second) : cfg.max_time_s;
-                if (mt && std::isnan(*mt)) mt.reset();  // ROW=default
-                if (row.flags.find("--realtime-equivalent") != std::string::npos) {
-                    const TaskSettings* ts = find_task_settings(task);
-                    r.wall_guess_s = mt ? *mt : ts ? ts->default_max_time_s : 0;
+        most = std::max(most, runs);
+        for (const std::string& column : row.tasks)
+            cells.push_back({&row, column == "twolink" ? cfg.twolink_task : column, runs});
+    }
+    std::vector<PlannedRun> out;
+    for (int i = 0; i < most; ++i) {
+        for (const Cell& cell : cells) {
+            if (i >= cell.runs) continue;
+            const SweepRow& row = *cell.row;
+            const std::string& task = cell.task;
+            PlannedRun r;
+            r.row = row.id;
+            r.task = task;
+            r.seed = cfg.seed + static_cast<uint64_t>(i);
+            const std::string folder = cfg.dir + "/" + row.id + "/" + task;
+            r.stem = folder + "/seed-" + std::to_string(r.seed);
+            std::string c = "[ -e " + shq(r.stem + ".json") + " ] || { mkdir -p " + shq(folder) + " && " + shq(cfg.bin) +
+                            " run --task " + task + " --algo " + row.algo + (row.flags.empty() ? "" : " " + row.flags) +
+                            " --runs 1 --seed " + std::to_string(r.seed) + " --quiet";
+            const auto by_row = cfg.max_time_by_row.find(row.id);
+            std::optional<double> mt =
+                by_row != cfg.max_time_by_row.end() ? std::optional<double>(by_row->second) : cfg.max_time_s;
+            if (mt && std::isnan(*mt)) mt.reset();  // ROW=default
+            const bool calibrates = row.flags.find("--realtime-equivalent") != std::string::npos;
+            if (calibrates) {
+                const TaskSettings* ts = find_task_settings(task);
+                r.wall_guess_s = mt ? *mt : ts ? ts->default_max_time_s : 0;
+                if (row.algo == "dyna" && cfg.calibrate == "lockstep-run") {
+                    c += " --calibrate lockstep-run --calibration-file " + shq(folder + "/calibration.txt");
+                    if (i == 0) r.wall_guess_s *= 2;  // its calibration is one more run
                 }
-                if (mt) {
-                    char b[32];
-                    std::snprintf(b, sizeof b, "%g", *mt);
-                    c += std::string(" --max-time ") + b;
-                }
-                c += " --json " + shq(r.stem + ".json.part") + " --csv " + shq(r.stem + ".csv.part") + " > " +
-                     shq(r.stem + ".log") + " 2>&1 && mv " + shq(r.stem + ".csv.part") + " " + shq(r.stem + ".csv") +
-                     " && mv " + shq(r.stem + ".json.part") + " " + shq(r.stem + ".json") + "; }";
-                r.command = c;
-                out.push_back(r);
             }
+            if (mt) {
+                char b[32];
+                std::snprintf(b, sizeof b, "%g", *mt);
+                c += std::string(" --max-time ") + b;
+            }
+            c += " --json " + shq(r.stem + ".json.part") + " --csv " + shq(r.stem + ".csv.part") + " > " +
+                 shq(r.stem + ".log") + " 2>&1 && mv " + shq(r.stem + ".csv.part") + " " + shq(r.stem + ".csv") +
+                 " && mv " + shq(r.stem + ".json.part") + " " + shq(r.stem + ".json") + "; }";
+            r.command = c;
+            out.push_back(r);
         }
     }
     return out;

@@ -65,6 +65,10 @@ struct PlanConfig {
     std::string twolink_task = kTwolinkGrl;  // the task that fills the two-link column
     std::vector<long> fig6_k = {100, 300, 1000, 3000, 10000};
     bool sogp_available = false;     // `--model sogp` exists in this build
+    // How the DYNA rows' --realtime-equivalent runs measure K: "lockstep-run" (one lockstep
+    // learning run per cell, its K kept in the cell's calibration.txt for the cell's other runs) or
+    // "random-model" (each run its own few seconds on a random-action model; learn run's default).
+    std::string calibrate = "lockstep-run";
 };
 
 // Every row the plan knows (Table II rows we implement, then Figure 6's), filtered by cfg.
@@ -83,6 +87,9 @@ struct PlannedRun {
     double wall_guess_s = 0;
     std::string command;  // one shell line; does nothing when the run's result already exists
 };
+// In seed order: every cell's first run comes before any cell's second, so that under GNU parallel
+// the cells' lockstep-run calibrations run side by side in the first runs, and the later runs find
+// their K in the cell's file instead of waiting for it.
 std::vector<PlannedRun> plan_runs(const PlanConfig& cfg);
 // True when the run's result file exists (the run finished).
 bool run_finished(const PlannedRun& r);

@@ -17,6 +17,7 @@
 #include "firmware_host/common/task_registry.hpp"
 #include "firmware_host/learn/algo_registry.hpp"
 #include "firmware_host/learn/commands.hpp"
+#include "firmware_host/learn/realtime_equivalent.hpp"
 #include "firmware_host/learn/task_settings.hpp"
 #include "learner/experiment.hpp"
 #include "learner/statistics.hpp"
@@ -115,6 +116,12 @@ int run_command(const RunOptions& o) {
     if (algo->check) {
         const std::string err = algo->check();
         if (!err.empty()) return bad(err);
+    }
+    if (!o.calibration_file.empty()) {
+        if (!algo->calibrates || !algo->calibrates())
+            return bad("--calibration-file keeps the K --realtime-equivalent measures: --algo " + o.algo +
+                       " with these options measures none");
+        if (const std::string err = use_calibration_file(o.calibration_file, o.identity); !err.empty()) return bad(err);
     }
 
     std::vector<std::string> names;

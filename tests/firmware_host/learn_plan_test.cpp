@@ -118,6 +118,28 @@ TEST(LearnPlan, skips_finished_runs_and_their_lines_guard_against_reruns) {
     CHECK(runs[0].command.rfind("[ -e '" + runs[0].stem + ".json' ] ||", 0) == 0);
 }
 
+TEST(LearnPlan, dyna_cells_calibrate_once_in_their_own_file_and_every_cells_first_run_comes_first) {
+    PlanConfig c;
+    c.dir = dir;
+    c.runs = 2;
+    c.rows = {"sarsa", "dyna", "dyna-known", "llfqi", "fig6-lwr-K100"};
+    c.fig6_k = {100};
+    c.tasks = {"pendulum", "cartpole"};
+    const std::vector<PlannedRun> runs = plan_runs(c);
+    LONGS_EQUAL(2 * 2 * 4 + 2 * 1, runs.size());  // fig6 on the pendulum only here
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        const PlannedRun& r = runs[i];
+        LONGS_EQUAL(i < runs.size() / 2 ? 1 : 2, r.seed);
+        const bool dyna = r.row == "dyna" || r.row == "dyna-known";
+        const std::string flag = "--calibrate lockstep-run --calibration-file '" + dir + "/" + r.row + "/" + r.task +
+                                 "/calibration.txt'";
+        CHECK_EQUAL_TEXT(dyna, r.command.find(flag) != std::string::npos, r.command.c_str());
+        CHECK_EQUAL_TEXT(dyna, r.command.find("--calibrate") != std::string::npos, r.command.c_str());
+    }
+    c.calibrate = "random-model";  // each run its own measurement: the lines of before
+    for (const PlannedRun& r : plan_runs(c)) CHECK(r.command.find("--calibrat") == std::string::npos);
+}
+
 TEST(LearnPlan, figure6_rows_carry_their_K_and_model) {
     PlanConfig c;
     c.dir = dir;

@@ -2,7 +2,8 @@
 // so a table's row can be split; a finished run's curve is in the CSV before the batch ends, in
 // the batch's order; progress lines come within a run; bad values are named errors; a real-time
 // calibration of K is made once and its runs are lockstep runs at that K, and a lockstep one's K
-// is its planning rate per CPU-second; a real-time run that plans in test trials paces them.
+// is its planning rate per CPU-second; a calibration file hands one process's K to the next, and
+// refuses other options' Ks; a real-time run that plans in test trials paces them.
 #include "tests/firmware_host/program_runner.hpp"
 
 #include <stdlib.h>
@@ -230,6 +231,50 @@ TEST(LearnRunCli, a_lockstep_run_calibration_sets_k_to_its_planning_rate_per_cpu
     DOUBLES_EQUAL(k0 / cpu, static_cast<double>(k), 0.0006 / cpu * (k0 / cpu) + 1);
     LONGS_EQUAL(k, std::lround(json_field(file_text(dir + "/lcal.json"), "k_chosen")));
     check_runs_are_the_lockstep_runs_at(k, dir + "/lcal.csv");
+}
+
+TEST(LearnRunCli, a_calibration_file_is_measured_by_the_first_process_and_reused_by_the_next_one) {
+    if (!have_program("learn")) return;
+    const std::string file = dir + "/calibration.txt";
+    const std::string cell = "run --task pendulum --algo dyna --max-time 2 --table-bits 16 --runs 1 --quiet "
+                             "--calibrate lockstep-run --calibration-file " + file;
+    const auto first = run_program("learn", cell + " --seed 1 --json " + dir + "/1.json");
+    CHECK_EQUAL_TEXT(0, first.status, first.out.c_str());
+    CHECK_TEXT(first.out.find("realtime-equivalent: a lockstep run") != std::string::npos, first.out.c_str());
+    const std::string measured = file_text(file);
+    CHECK_TEXT(measured.find("\nk dyna-lockstep-run/pendulum ") != std::string::npos, measured.c_str());
+    // Another seed is another run of the same cell: it measures nothing and plans at the same K.
+    const auto second = run_program("learn", cell + " --seed 2 --json " + dir + "/2.json");
+    CHECK_EQUAL_TEXT(0, second.status, second.out.c_str());
+    CHECK_TEXT(second.out.find("realtime-equivalent:") == std::string::npos, second.out.c_str());
+    CHECK_TEXT(second.out.find("measured earlier, from '" + file + "'") != std::string::npos, second.out.c_str());
+    const double k = json_field(file_text(dir + "/1.json"), "k_chosen");
+    CHECK(k >= 1);
+    DOUBLES_EQUAL(k, json_field(file_text(dir + "/2.json"), "k_chosen"), 0);
+    STRCMP_EQUAL(measured.c_str(), file_text(file).c_str());
+}
+
+TEST(LearnRunCli, a_calibration_file_of_other_options_or_not_one_at_all_is_refused_and_left_as_it_was) {
+    if (!have_program("learn")) return;
+    const std::string file = dir + "/calibration.txt";
+    const std::string run = "run --task pendulum --algo dyna --runs 1 --max-time 1 --csv " + dir + "/none.csv ";
+    const std::string made = "config task=\"pendulum\" algo=\"dyna\" max-time=2\nk dyna/pendulum 1000\n";
+    std::ofstream(file) << made;
+    check_named_error(run + "--calibration-file " + file, "holds Ks measured for another configuration");
+    for (const char* bad : {"k dyna/pendulum 0\n", "k dyna/pendulum 12x\n", "config a\nconfig b\n",
+                            "kay dyna/pendulum 5\n", "k dyna/pendulum 5\n", "config a\nk x 1\nk x 2\n",
+                            "config a\nk x 99999999999999999999\n"}) {
+        std::ofstream(file) << bad;
+        const auto r = run_program("learn", run + "--calibration-file " + file);
+        CHECK(r.status != 0);
+        CHECK_TEXT(r.out.find("--calibration-file '" + file + "'") != std::string::npos, r.out.c_str());
+        STRCMP_EQUAL(bad, file_text(file).c_str());
+    }
+    check_named_error(run + "--calibration-file " + dir + "/no/such/folder/c.txt", "cannot open");
+    check_named_error(run + "--lockstep 100 --calibration-file " + file, "--algo dyna with these options measures none");
+    check_named_error("run --task pendulum --algo sarsa --runs 1 --calibration-file " + file,
+                      "--algo sarsa with these options measures none");
+    CHECK(access((dir + "/none.csv").c_str(), F_OK) != 0);
 }
 
 TEST(LearnRunCli, a_realtime_run_that_plans_in_test_trials_gives_them_their_wall_clock_time_as_a_rig_would) {

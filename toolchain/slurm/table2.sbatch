@@ -12,6 +12,9 @@
 # the same plan is safe; the result folder must be on a file system every node sees. A run uses
 # up to 2 threads (agent + planner) with the plan's default --threads 1; with --threads T give
 # sbatch --cpus-per-task=T+1. Output files land in the folder sbatch was called from.
+# The DYNA cells' runs share one K per cell (`learn plan --calibrate lockstep-run`, the default):
+# the first to lock DIR/<row>/<task>/calibration.txt.lock measures it in one lockstep run more, and
+# the others wait for it, so the file system must support flock (NFS does with lockd running).
 #SBATCH --job-name=rtdyna-table2
 #SBATCH --cpus-per-task=2
 #SBATCH --time=04:00:00
