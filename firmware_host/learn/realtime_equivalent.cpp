@@ -83,13 +83,22 @@ std::string mismatch(const std::string& path, const Contents& c, const std::stri
            "), not this run's (" + identity + "): give another file, or delete it to measure again";
 }
 
+// FILE.lock, created if missing: its descriptor, or -1 and `error` set.
+int open_lock(const std::string& path, std::string& error) {
+    const std::string lock = path + ".lock";
+    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) error = "--calibration-file: cannot open '" + lock + "': " + std::strerror(errno);
+    return fd;
+}
+
 // FILE.lock held exclusively for as long as it lives: one process measures, the others wait.
 class FileLock {
 public:
     explicit FileLock(const std::string& path) {
         const std::string lock = path + ".lock";
-        fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-        if (fd_ < 0) throw std::runtime_error("--calibration-file: cannot open '" + lock + "': " + std::strerror(errno));
+        std::string error;
+        fd_ = open_lock(path, error);
+        if (fd_ < 0) throw std::runtime_error(error);
         if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
         if (errno != EWOULDBLOCK) fail(lock);
         std::printf("[calibration] waiting for another run's measurement in '%s'...\n", path.c_str());
@@ -131,11 +140,10 @@ std::string use_calibration_file(const std::string& path, const std::string& ide
     const Contents c = read_file(path);
     if (!c.error.empty()) return c.error;
     if (std::string e = mismatch(path, c, identity); !e.empty()) return e;
-    try {
-        const FileLock probe(path);  // a folder that is not there fails now, not after a run's work
-    } catch (const std::exception& e) {
-        return e.what();
-    }
+    std::string error;
+    const int fd = open_lock(path, error);  // a folder that is not there fails now, not after a run's work
+    if (fd < 0) return error;
+    ::close(fd);
     g_file = {path, identity};
     return "";
 }

@@ -2,8 +2,8 @@
 // so a table's row can be split; a finished run's curve is in the CSV before the batch ends, in
 // the batch's order; progress lines come within a run; bad values are named errors; a real-time
 // calibration of K is made once and its runs are lockstep runs at that K, and a lockstep one's K
-// is its planning rate per CPU-second; a calibration file hands one process's K to the next, and
-// refuses other options' Ks; a real-time run that plans in test trials paces them.
+// is its planning rate per CPU-second; a calibration file hands one process's K to the next (two
+// started together measure once), and refuses other options' Ks; a real-time run that plans in test trials paces them.
 #include "tests/firmware_host/program_runner.hpp"
 
 #include <stdlib.h>
@@ -252,6 +252,27 @@ TEST(LearnRunCli, a_calibration_file_is_measured_by_the_first_process_and_reused
     CHECK(k >= 1);
     DOUBLES_EQUAL(k, json_field(file_text(dir + "/2.json"), "k_chosen"), 0);
     STRCMP_EQUAL(measured.c_str(), file_text(file).c_str());
+}
+
+TEST(LearnRunCli, two_processes_started_together_on_one_calibration_file_measure_once_and_plan_at_one_k) {
+    if (!have_program("learn")) return;
+    const std::string cell = rtdyna::testing::program_command("learn") +
+                             " run --task pendulum --algo dyna --max-time 2 --table-bits 16 --runs 1 --quiet "
+                             "--calibrate lockstep-run --calibration-file " + dir + "/calibration.txt";
+    auto one = [&](int seed) {
+        const std::string s = std::to_string(seed);
+        return cell + " --seed " + s + " --json " + dir + "/" + s + ".json > " + dir + "/" + s + ".out 2>&1";
+    };
+    const auto r = rtdyna::testing::run_command("(" + one(1) + " & " + one(2) + "; wait)");
+    CHECK_EQUAL_TEXT(0, r.status, r.out.c_str());
+    const std::string out = file_text(dir + "/1.out") + file_text(dir + "/2.out");
+    const auto first = out.find("realtime-equivalent: a lockstep run");
+    CHECK_TEXT(first != std::string::npos, out.c_str());
+    CHECK_TEXT(out.find("realtime-equivalent: a lockstep run", first + 1) == std::string::npos, out.c_str());
+    CHECK_TEXT(out.find("measured earlier") != std::string::npos, out.c_str());
+    const double k = json_field(file_text(dir + "/1.json"), "k_chosen");
+    CHECK(k >= 1);
+    DOUBLES_EQUAL(k, json_field(file_text(dir + "/2.json"), "k_chosen"), 0);
 }
 
 TEST(LearnRunCli, a_calibration_file_of_other_options_or_not_one_at_all_is_refused_and_left_as_it_was) {
