@@ -68,7 +68,8 @@ int main(int argc, char** argv) {
                     "--realtime-equivalent: keep the measured K in FILE (and a lock in FILE.lock) for later runs "
                     "of the same options, other processes too; the first run measures, the others read it (a "
                     "sweep cell's runs share one K). A FILE of other options is refused. Every option but --runs, "
-                    "--first-run, --seed, --json, --csv, --jobs, --quiet and --progress-every must match");
+                    "--first-run, --seed, --json, --csv, --jobs, --quiet and --progress-every must match")
+        ->type_name("FILE");
     for (const AlgoInfo* a : all_algos())
         if (a->add_options) a->add_options(*run);
 

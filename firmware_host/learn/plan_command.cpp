@@ -254,7 +254,7 @@ void add_reproduction_commands(CLI::App& app) {
                   "how the DYNA rows' runs measure the K that stands for real time: lockstep-run (one lockstep "
                   "learning run per cell, kept in the cell's calibration.txt for its other runs) or random-model "
                   "(each run a few seconds on a random-action model: cheaper, but in the reduced sweep its runs "
-                  "planned 0.57-0.86 CPU-s per second on the two-link and the cart-poles, docs/RESULTS.md)")
+                  "planned 0.57-0.91 CPU-s per second on the two-link and the cart-poles, docs/RESULTS.md)")
         ->capture_default_str();
     p->add_option("--rows", po.rows,
                   "rows, comma-separated (default all): sarsa, dyna, llfqi, dyna-single, sogp, dyna-mean, "
