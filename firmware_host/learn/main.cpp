@@ -15,11 +15,22 @@ using namespace rtdyna::fw::learn;
 
 namespace {
 
-// The options given to `learn run` but those that differ between the runs of one sweep cell, as
-// one line: the configuration a --calibration-file's Ks belong to.
+// `learn run`'s options that differ between the runs of one sweep cell (the last, the file itself).
+constexpr const char* kPerRun[] = {"runs", "first-run", "seed", "json", "csv", "jobs", "quiet",
+                                   "progress-every", "calibration-file"};
+
+// "--runs, --first-run, ... and --progress-every", for --calibration-file's help.
+std::string per_run_flags() {
+    constexpr std::size_t n = std::size(kPerRun) - 1;
+    std::string out;
+    for (std::size_t i = 0; i < n; ++i)
+        out += std::string(i == 0 ? "" : i + 1 == n ? " and " : ", ") + "--" + kPerRun[i];
+    return out;
+}
+
+// The options given to `learn run` but the per-run ones, as one line: the configuration a
+// --calibration-file's Ks belong to.
 std::string run_identity(const CLI::App& run) {
-    static const char* const kPerRun[] = {"runs", "first-run", "seed", "json", "csv", "jobs", "quiet",
-                                          "progress-every", "calibration-file"};
     std::istringstream in(run.config_to_str(false, false));
     std::string line, out;
     while (std::getline(in, line)) {
@@ -67,8 +78,8 @@ int main(int argc, char** argv) {
     run->add_option("--calibration-file", ro.calibration_file,
                     "--realtime-equivalent: keep the measured K in FILE (and a lock in FILE.lock) for later runs "
                     "of the same options, other processes too; the first run measures, the others read it (a "
-                    "sweep cell's runs share one K). A FILE of other options is refused. Every option but --runs, "
-                    "--first-run, --seed, --json, --csv, --jobs, --quiet and --progress-every must match")
+                    "sweep cell's runs share one K). A FILE of other options is refused. Every option but " +
+                        per_run_flags() + " must match")
         ->type_name("FILE");
     for (const AlgoInfo* a : all_algos())
         if (a->add_options) a->add_options(*run);

@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "firmware_host/learn/choice.hpp"
 #include "firmware_host/learn/commands.hpp"
 #include "firmware_host/learn/report_core.hpp"
 
@@ -32,6 +33,7 @@ struct PlanOpts {
     std::string rows, tasks, fig6_k;
     std::string twolink_reward = "grl";
     std::string max_time;
+    std::string calibrate = "lockstep-run";
     bool all = false, progress = false, count = false;
     int jobs = 1;
 } po;
@@ -83,9 +85,10 @@ int plan_command() {
     if (c.runs < 1) return fail("plan", "--runs must be >= 1");
     if (c.threads < 1) return fail("plan", "--threads must be >= 1");
     if (po.jobs < 1) return fail("plan", "--jobs must be >= 1");
-    if (c.calibrate != "lockstep-run" && c.calibrate != "random-model")
-        return fail("plan", "--calibrate must be lockstep-run or random-model, not '" + c.calibrate +
-                                "' (realtime-run needs the machine to itself, not a sweep's other jobs)");
+    using Cal = PlanConfig::Calibration;
+    constexpr Choice<Cal> kCalibrations[] = {{"lockstep-run", Cal::lockstep_run}, {"random-model", Cal::random_model}};
+    if (std::string e = choose("--calibrate", po.calibrate, kCalibrations, c.calibrate); !e.empty())
+        return fail("plan", e + "; realtime-run needs the machine to itself, not a sweep's other jobs");
     for (const std::string& item : split(po.max_time)) {
         const std::size_t eq = item.find('=');
         const std::string v = eq == std::string::npos ? item : item.substr(eq + 1);
@@ -250,7 +253,7 @@ void add_reproduction_commands(CLI::App& app) {
                   "(default: per task)");
     p->add_option("--threads", po.cfg.threads, "planning/evaluation threads of the parallel rows")
         ->capture_default_str();
-    p->add_option("--calibrate", po.cfg.calibrate,
+    p->add_option("--calibrate", po.calibrate,
                   "how the DYNA rows' runs measure the K that stands for real time: lockstep-run (one lockstep "
                   "learning run per cell, kept in the cell's calibration.txt for its other runs) or random-model "
                   "(each run a few seconds on a random-action model: cheaper, but in the reduced sweep its runs "

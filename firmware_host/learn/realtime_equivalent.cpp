@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -83,11 +84,12 @@ std::string mismatch(const std::string& path, const Contents& c, const std::stri
            "), not this run's (" + identity + "): give another file, or delete it to measure again";
 }
 
+std::string lock_name(const std::string& path) { return path + ".lock"; }
+
 // FILE.lock, created if missing: its descriptor, or -1 and `error` set.
 int open_lock(const std::string& path, std::string& error) {
-    const std::string lock = path + ".lock";
-    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd < 0) error = "--calibration-file: cannot open '" + lock + "': " + std::strerror(errno);
+    const int fd = ::open(lock_name(path).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) error = "--calibration-file: cannot open '" + lock_name(path) + "': " + std::strerror(errno);
     return fd;
 }
 
@@ -95,7 +97,7 @@ int open_lock(const std::string& path, std::string& error) {
 class FileLock {
 public:
     explicit FileLock(const std::string& path) {
-        const std::string lock = path + ".lock";
+        const std::string lock = lock_name(path);
         std::string error;
         fd_ = open_lock(path, error);
         if (fd_ < 0) throw std::runtime_error(error);
@@ -155,25 +157,25 @@ uint64_t calibrated_k(const RunContext& ctx, const std::string& key, const std::
     const std::string full = key + "/" + ctx.task.name;
     const auto it = cache.find(full);
     if (it != cache.end()) return it->second;
-    if (g_file.path.empty()) {
-        const uint64_t k = measure();
-        std::fflush(stdout);
-        cache[full] = k;
-        return k;
-    }
-    const FileLock lock(g_file.path);
-    Contents c = read_file(g_file.path);  // again: another process may have written it meanwhile
-    if (!c.error.empty()) throw std::runtime_error(c.error);
-    if (std::string e = mismatch(g_file.path, c, g_file.identity); !e.empty()) throw std::runtime_error(e);
-    if (const auto f = c.k.find(full); f != c.k.end()) {
-        std::printf("[%s] calibration: K = %llu for %s, measured earlier, from '%s'\n", ctx.task.name,
-                    static_cast<unsigned long long>(f->second), key.c_str(), g_file.path.c_str());
-        std::fflush(stdout);
-        return cache[full] = f->second;
+    std::optional<FileLock> lock;
+    Contents c;
+    if (!g_file.path.empty()) {
+        lock.emplace(g_file.path);
+        c = read_file(g_file.path);  // again: another process may have written it meanwhile
+        if (!c.error.empty()) throw std::runtime_error(c.error);
+        if (std::string e = mismatch(g_file.path, c, g_file.identity); !e.empty()) throw std::runtime_error(e);
+        if (const auto f = c.k.find(full); f != c.k.end()) {
+            std::printf("[%s] calibration: K = %llu for %s, measured earlier, from '%s'\n", ctx.task.name,
+                        static_cast<unsigned long long>(f->second), key.c_str(), g_file.path.c_str());
+            std::fflush(stdout);
+            return cache[full] = f->second;
+        }
     }
     const uint64_t k = measure();
-    c.k[full] = k;
-    write_file(g_file.path, g_file.identity, c.k);
+    if (lock) {
+        c.k[full] = k;
+        write_file(g_file.path, g_file.identity, c.k);
+    }
     std::fflush(stdout);
     return cache[full] = k;
 }

@@ -212,7 +212,7 @@ std::vector<PlannedRun> plan_runs(const PlanConfig& cfg) {
             if (calibrates) {
                 const TaskSettings* ts = find_task_settings(task);
                 r.wall_guess_s = mt ? *mt : ts ? ts->default_max_time_s : 0;
-                if (row.algo == "dyna" && cfg.calibrate == "lockstep-run") {
+                if (row.algo == "dyna" && cfg.calibrate == PlanConfig::Calibration::lockstep_run) {
                     c += " --calibrate lockstep-run --calibration-file " + shq(folder + "/calibration.txt");
                     if (i == 0) r.wall_guess_s *= 2;  // its calibration is one more run
                 }

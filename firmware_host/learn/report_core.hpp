@@ -65,10 +65,10 @@ struct PlanConfig {
     std::string twolink_task = kTwolinkGrl;  // the task that fills the two-link column
     std::vector<long> fig6_k = {100, 300, 1000, 3000, 10000};
     bool sogp_available = false;     // `--model sogp` exists in this build
-    // How the DYNA rows' --realtime-equivalent runs measure K: "lockstep-run" (one lockstep
+    // How the DYNA rows' --realtime-equivalent runs measure K: lockstep_run (one lockstep
     // learning run per cell, its K kept in the cell's calibration.txt for the cell's other runs) or
-    // "random-model" (each run its own few seconds on a random-action model; learn run's default).
-    std::string calibrate = "lockstep-run";
+    // random_model (each run its own few seconds on a random-action model; learn run's default).
+    enum class Calibration { lockstep_run, random_model } calibrate = Calibration::lockstep_run;
 };
 
 // Every row the plan knows (Table II rows we implement, then Figure 6's), filtered by cfg.

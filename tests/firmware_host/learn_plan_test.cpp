@@ -136,7 +136,7 @@ TEST(LearnPlan, dyna_cells_calibrate_once_in_their_own_file_and_every_cells_firs
         CHECK_EQUAL_TEXT(dyna, r.command.find(flag) != std::string::npos, r.command.c_str());
         CHECK_EQUAL_TEXT(dyna, r.command.find("--calibrate") != std::string::npos, r.command.c_str());
     }
-    c.calibrate = "random-model";  // each run its own measurement: the lines of before
+    c.calibrate = PlanConfig::Calibration::random_model;  // each run its own measurement: the lines of before
     for (const PlannedRun& r : plan_runs(c)) CHECK(r.command.find("--calibrat") == std::string::npos);
 }
 

@@ -3,7 +3,8 @@
 // the batch's order; progress lines come within a run; bad values are named errors; a real-time
 // calibration of K is made once and its runs are lockstep runs at that K, and a lockstep one's K
 // is its planning rate per CPU-second; a calibration file hands one process's K to the next (two
-// started together measure once), and refuses other options' Ks; a real-time run that plans in test trials paces them.
+// started together measure once), and refuses other options' Ks; a real-time run that plans in
+// test trials paces them.
 #include "tests/firmware_host/program_runner.hpp"
 
 #include <stdlib.h>
