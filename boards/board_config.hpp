@@ -57,8 +57,12 @@ bool default_board_config(const std::string& board, Protocol protocol, BoardConf
 bool parse_protocol(const std::string& s, Protocol& out) noexcept;
 
 // Overrides fields of cfg from a TOML file (keys in docs/protocols.md). Returns "" on success,
-// else one line naming the file, key and problem.
+// else one line naming the file, key and problem. parse_board_config: the same on the file's text,
+// `path` naming it in errors (fuzzed: boards/fuzz/board_config_toml_fuzz.cpp).
 std::string load_board_config(const std::string& path, BoardConfig& cfg);
+std::string parse_board_config(const std::string& text, const std::string& path, BoardConfig& cfg);
+// The whole file as text; false and `err` (naming the file) when it cannot be read.
+bool read_text_file(const std::string& path, std::string& text, std::string& err);
 // Checks a config for consistency (dims, scales, nodes); "" when fine, else the problem.
 std::string validate(const BoardConfig& cfg);
 

@@ -1,22 +1,48 @@
 // BoardConfig overrides from a TOML file (keys in docs/protocols.md). Setup only.
-#include <toml++/toml.h>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "boards/board_config.hpp"
+#include "boards/toml_text.hpp"
 
 namespace rtdyna::boards {
 namespace {
 
 std::string where(const std::string& path, const std::string& key) { return path + ": " + key; }
 
+// A finite number (TOML also writes inf and nan, which no field here can take).
+bool finite(const toml::node& n, double& out) {
+    const auto v = n.value<double>();
+    if (!v || !std::isfinite(*v)) return false;
+    out = *v;
+    return true;
+}
+
+bool number(const toml::table& t, const char* key, double& out, std::string& err, const std::string& path) {
+    const toml::node* n = t.get(key);
+    if (!n || finite(*n, out)) return true;
+    err = where(path, key) + ": expected a finite number";
+    return false;
+}
+
+// A whole number in [lo, hi], checked before it is narrowed (a 300 must not become a node 44).
 template <class T>
-bool number(const toml::table& t, const char* key, T& out, std::string& err, const std::string& path) {
+bool integer(const toml::table& t, const char* key, T& out, double lo, double hi, std::string& err,
+             const std::string& path) {
     const toml::node* n = t.get(key);
     if (!n) return true;
-    if (auto v = n->value<double>()) {
-        out = static_cast<T>(*v);
+    double v = 0;
+    if (finite(*n, v) && v == std::floor(v) && v >= lo && v <= hi) {
+        out = static_cast<T>(v);
         return true;
     }
-    err = where(path, key) + ": expected a number";
+    char range[64];
+    std::snprintf(range, sizeof range, "%.0f..%.0f", lo, hi);
+    err = where(path, key) + ": expected a whole number in " + range;
     return false;
 }
 
@@ -28,56 +54,83 @@ bool array(const toml::table& t, const char* key, double* out, int cap, std::str
         err = where(path, key) + ": expected an array of 1.." + std::to_string(cap) + " numbers";
         return false;
     }
-    for (std::size_t i = 0; i < a->size(); ++i) {
-        auto v = (*a)[i].value<double>();
-        if (!v) { err = where(path, key) + ": element " + std::to_string(i) + " is not a number"; return false; }
-        out[i] = *v;
-    }
+    for (std::size_t i = 0; i < a->size(); ++i)
+        if (!finite((*a)[i], out[i])) {
+            err = where(path, key) + ": element " + std::to_string(i) + " is not a finite number";
+            return false;
+        }
     return true;
 }
 
 }  // namespace
 
-std::string load_board_config(const std::string& path, BoardConfig& cfg) {
-    toml::table t;
-    try {
-        t = toml::parse_file(path);
-    } catch (const toml::parse_error& e) {
-        return path + ": " + std::string(e.description()) + " (line " +
-               std::to_string(e.source().begin.line) + ")";
+bool read_text_file(const std::string& path, std::string& text, std::string& err) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        err = path + ": cannot read the file: " + std::strerror(errno);
+        return false;
     }
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) {
+        err = path + ": read error";
+        return false;
+    }
+    text = ss.str();
+    return true;
+}
+
+std::string load_board_config(const std::string& path, BoardConfig& cfg) {
+    std::string text, err;
+    if (!read_text_file(path, text, err)) return err;
+    return parse_board_config(text, path, cfg);
+}
+
+std::string parse_board_config(const std::string& text, const std::string& path, BoardConfig& cfg) {
+    toml::table t;
+    if (auto e = parse_toml(text, path, t)) return e->message;
     std::string err;
+    // [virtual] is vplant's (parse_virtual_config).
+    if (auto e = unknown_key(t,
+                             {"protocol", "node", "state_period_ms", "heartbeat_period_ms", "watchdog_ms",
+                              "heartbeat_timeout_ms", "stale_limit_polls", "serial_timeout_us", "action_min",
+                              "action_max", "action_gain", "odrive_actuator_node", "axis", "virtual"},
+                             ""))
+        return path + ": " + *e;
     if (const toml::node* p = t.get("protocol")) {
         auto s = p->value<std::string>();
         if (!s || !parse_protocol(*s, cfg.protocol)) return where(path, "protocol") + ": expected rig, odrive or dynamixel";
     }
+    // Milliseconds up to 1000 s, so that the nanoseconds fit an int64_t with room to spare.
     auto ms_key = [&](const char* key, int64_t& out) {
         if (!t.get(key)) return true;
         double ms = 0;
         if (!number(t, key, ms, err, path)) return false;
-        if (!(ms > 0)) {
-            err = where(path, key) + ": must be > 0";
+        if (!(ms > 0 && ms <= 1e6)) {
+            err = where(path, key) + ": must be > 0 and at most 1e6 (ms)";
             return false;
         }
         out = static_cast<int64_t>(ms * 1e6);
         return true;
     };
-    int node = cfg.node;
-    if (!number(t, "node", node, err, path)) return err;
-    if (node < 0 || node > 127) return where(path, "node") + ": must be 0..127";
-    cfg.node = static_cast<uint8_t>(node);
+    if (!integer(t, "node", cfg.node, 0, 127, err, path)) return err;
     if (!ms_key("state_period_ms", cfg.state_period_ns) || !ms_key("heartbeat_period_ms", cfg.heartbeat_period_ns) ||
         !ms_key("watchdog_ms", cfg.watchdog_ns) || !ms_key("heartbeat_timeout_ms", cfg.heartbeat_timeout_ns))
         return err;
-    if (!number(t, "stale_limit_polls", cfg.stale_limit_polls, err, path) ||
-        !number(t, "serial_timeout_us", cfg.serial_timeout_us, err, path) ||
+    if (!integer(t, "stale_limit_polls", cfg.stale_limit_polls, 0, 1e6, err, path) ||
+        !integer(t, "serial_timeout_us", cfg.serial_timeout_us, 1, 1e7, err, path) ||
         !array(t, "action_min", cfg.action_min, kMaxActionDim, err, path) ||
         !array(t, "action_max", cfg.action_max, kMaxActionDim, err, path) ||
         !array(t, "action_gain", cfg.action_gain, kMaxActionDim, err, path))
         return err;
     double nodes[kMaxActionDim] = {cfg.odrive_actuator_node[0] * 1.0, cfg.odrive_actuator_node[1] * 1.0};
     if (!array(t, "odrive_actuator_node", nodes, kMaxActionDim, err, path)) return err;
-    for (int j = 0; j < kMaxActionDim; ++j) cfg.odrive_actuator_node[j] = static_cast<uint8_t>(nodes[j]);
+    for (int j = 0; j < kMaxActionDim; ++j) {
+        if (nodes[j] != std::floor(nodes[j]) || nodes[j] < 0 || nodes[j] > 63)
+            return where(path, "odrive_actuator_node") + ": element " + std::to_string(j) +
+                   " is not a node 0..63";
+        cfg.odrive_actuator_node[j] = static_cast<uint8_t>(nodes[j]);
+    }
     if (const toml::node* n = t.get("axis")) {
         const toml::array* a = n->as_array();
         if (!a || a->size() != static_cast<std::size_t>(cfg.axes))
@@ -85,12 +138,11 @@ std::string load_board_config(const std::string& path, BoardConfig& cfg) {
         for (std::size_t i = 0; i < a->size(); ++i) {
             const toml::table* at = (*a)[i].as_table();
             if (!at) return where(path, "axis") + ": element " + std::to_string(i) + " is not a table";
-            int on = cfg.axis[i].odrive_node, sid = cfg.axis[i].servo_id;
-            if (!number(*at, "scale", cfg.axis[i].scale, err, path) || !number(*at, "odrive_node", on, err, path) ||
-                !number(*at, "servo_id", sid, err, path))
+            if (auto e = unknown_key(*at, {"scale", "odrive_node", "servo_id"}, "axis.")) return path + ": " + *e;
+            if (!number(*at, "scale", cfg.axis[i].scale, err, path) ||
+                !integer(*at, "odrive_node", cfg.axis[i].odrive_node, 0, 63, err, path) ||
+                !integer(*at, "servo_id", cfg.axis[i].servo_id, 0, 253, err, path))
                 return err;
-            cfg.axis[i].odrive_node = static_cast<uint8_t>(on);
-            cfg.axis[i].servo_id = static_cast<uint8_t>(sid);
         }
     }
     const std::string v = validate(cfg);

@@ -15,8 +15,9 @@ for src in "$@"; do
   log="$build/logs/$name.log"
   mkdir -p "$work" "$art" "$(dirname "$log")"
   dirs=("$work"); [[ -d "$seeds" ]] && dirs+=("$seeds")
+  max_len=$(sed -n 's|^// fuzz-max-len: *||p' "$src"); max_len=${max_len:-256}
   echo "== fuzz $name (${secs}s)"
-  "$bin" -max_total_time="$secs" -max_len=256 -timeout=10 -rss_limit_mb=1024 -print_final_stats=1 \
+  "$bin" -max_total_time="$secs" -max_len="$max_len" -timeout=10 -rss_limit_mb=1024 -print_final_stats=1 \
          -artifact_prefix="$art" "${dirs[@]}" >"$log" 2>&1
   rc=$?
   execs=$(grep -E '^stat::number_of_executed_units:' "$log" | awk '{print $2}' | tail -1)

@@ -26,6 +26,8 @@
 
 namespace rtdyna::boards {
 
+inline constexpr int kMaxDelayTicks = 255;  // measurements a board can hold back
+
 struct VirtualConfig {
     int64_t tick_ns = 1'000'000;   // internal plant step (1 kHz)
     // Realism (0 = off).
@@ -33,7 +35,7 @@ struct VirtualConfig {
     double linear_counts_per_m = 0;// linear (cart) axes quantised to 1 / counts
     double pos_noise = 0;          // std dev of position noise (rad or m)
     double vel_noise = 0;          // std dev of velocity noise (rad/s or m/s)
-    int64_t delay_ns = 0;          // transport delay of every measurement (<= 255 ticks)
+    int64_t delay_ns = 0;          // transport delay of every measurement (<= kMaxDelayTicks ticks)
     uint64_t seed = 1;
     double initial[kMaxStateDim] = {};  // start state (task order)
 };
@@ -96,7 +98,7 @@ private:
     double x_[kMaxStateDim] = {};      // plant state (angles wrapped, as the plant keeps them)
     double unwrapped_[kMaxAxes] = {};  // encoder positions (multi-turn)
     double u_[kMaxActionDim] = {};
-    static constexpr int kDelayRing = 256;
+    static constexpr int kDelayRing = kMaxDelayTicks + 1;
     double history_[kDelayRing][kMaxStateDim] = {};
     int delay_ticks_ = 0;
     uint64_t ticks_ = 0;

@@ -42,7 +42,6 @@ namespace {
 
 constexpr char kMagic[8] = {'R', 'T', 'D', 'Y', 'N', 'A', 'C', 'K'};
 constexpr std::size_t kHeaderSize = 8 + 4 + 4 + 8;
-constexpr std::size_t kSectionHeader = 4 + 4 + 8;
 constexpr std::size_t kNameField = kCheckpointNameMax + 1;
 enum Tag : uint32_t { kMeta = 1, kWeights = 2, kTransitions = 3, kStarts = 4, kRngs = 5, kTargets = 6 };
 constexpr std::size_t kTransitionBytes = 8 * learner::kMaxStateDim * 2 + 4 + 4 + 8;
@@ -269,6 +268,9 @@ CheckpointResult decode_checkpoint(const uint8_t* data, std::size_t n, Checkpoin
                     return bad("metadata has the wrong length");
                 if (m.state_dim > learner::kMaxStateDim || m.action_count > learner::kMaxActions)
                     return bad("metadata dimensions out of range");
+                // put_name always ends a name with a NUL: a full field was not written by us.
+                for (const std::string* name : {&m.board, &m.task, &m.algo})
+                    if (name->size() > kCheckpointNameMax) return bad("a name without its terminating NUL");
                 have_meta = true;
                 break;
             }

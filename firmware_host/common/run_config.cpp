@@ -9,8 +9,7 @@
 #include <sstream>
 #include <vector>
 
-#include <toml++/toml.h>
-
+#include "boards/toml_text.hpp"
 #include "learner/test_trial_data_names.hpp"
 
 namespace rtdyna::fw {
@@ -75,7 +74,7 @@ std::optional<ConfigError> apply_board_defaults(Config& cfg, const std::string& 
         l.velocity_max = {10.0, 8 * pi, 8 * pi};
     } else {
         return ConfigError{ConfigError::Kind::UnknownBoard,
-                           "unknown board '" + board + "' (known: pendulum, twolink, cartpole, cartdoublepole)"};
+                           "unknown board '" + boards::one_line(board) + "' (known: pendulum, twolink, cartpole, cartdoublepole)"};
     }
     cfg.run.board = board;
     cfg.limits = l;
@@ -228,13 +227,7 @@ private:
 };
 
 std::optional<ConfigError> parse(const std::string& text, const std::string& source, toml::table& out) {
-    try {
-        out = toml::parse(text, source);
-    } catch (const toml::parse_error& e) {
-        std::ostringstream os;
-        os << source << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-        return ConfigError{ConfigError::Kind::Syntax, os.str()};
-    }
+    if (auto e = boards::parse_toml(text, source, out)) return ConfigError{ConfigError::Kind::Syntax, e->message};
     return std::nullopt;
 }
 
@@ -247,7 +240,9 @@ std::optional<std::string> peek_board(const std::string& text) {
     return std::string();
 }
 
-std::optional<ConfigError> apply_toml(Config& cfg, const std::string& text, const std::string& source) {
+namespace {
+
+std::optional<ConfigError> apply_keys(Config& cfg, const std::string& text, const std::string& source) {
     toml::table root;
     if (auto e = parse(text, source, root)) return e;
     constexpr double inf = kUnlimited;
@@ -338,6 +333,14 @@ std::optional<ConfigError> apply_toml(Config& cfg, const std::string& text, cons
         if (r.error) return r.error;
     }
     return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<ConfigError> apply_toml(Config& cfg, const std::string& text, const std::string& source) {
+    auto e = apply_keys(cfg, text, source);
+    if (e) e->message = boards::one_line(e->message);  // it may quote a key or a value of the file
+    return e;
 }
 
 std::optional<ConfigError> apply_toml_file(Config& cfg, const std::string& path) {

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,69 +18,38 @@
 #include <stdexcept>
 #include <string>
 
+#include "firmware_host/learn/calibration_file.hpp"
+
 namespace rtdyna::fw::learn {
 namespace {
-
-// The file: comment lines (#), one `config <identity>` line, and one `k <key>/<task> <K>` line per
-// K measured. Line-based text, so that people can read what a sweep's cells ran at.
-constexpr const char* kHeader = "# learn run --calibration-file: K for --realtime-equivalent, per measurement and task";
 
 struct CalibrationFile {
     std::string path, identity;
 } g_file;
 
-struct Contents {
-    std::string error;  // non-empty: not usable
-    bool exists = false;
-    std::string identity;
-    std::map<std::string, uint64_t> k;
-};
-
-Contents read_file(const std::string& path) {
-    Contents c;
-    std::ifstream in(path);
+CalibrationContents read_file(const std::string& path) {
+    CalibrationContents c;
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+        c.error = "--calibration-file '" + path + "': not a regular file";
+        return c;
+    }
+    std::ifstream in(path, std::ios::binary);
     if (!in) {
         if (errno != ENOENT) c.error = "--calibration-file '" + path + "': cannot read it: " + std::strerror(errno);
         return c;
     }
-    c.exists = true;
-    auto bad = [&](const std::string& msg) {
-        c.error = "--calibration-file '" + path + "'" + msg;
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) {
+        c.error = "--calibration-file '" + path + "': read error";
         return c;
-    };
-    std::string line;
-    int n = 0;
-    bool config = false;
-    while (std::getline(in, line)) {
-        ++n;
-        if (line.empty() || line[0] == '#') continue;
-        const std::string where = ", line " + std::to_string(n) + ": ";
-        if (line.rfind("config ", 0) == 0) {
-            if (config) return bad(where + "a second config line");
-            config = true;
-            c.identity = line.substr(7);
-            continue;
-        }
-        std::istringstream ls(line);
-        std::string tag, key, value, rest;
-        ls >> tag >> key >> value;
-        char* e = nullptr;
-        errno = 0;
-        const unsigned long long v = value.empty() ? 0 : std::strtoull(value.c_str(), &e, 10);
-        if (tag != "k" || key.empty() || value.empty() || *e != 0 || value[0] == '-' || errno == ERANGE || v == 0 ||
-            (ls >> rest))
-            return bad(where + "not 'k <measurement>/<task> <K>' with K >= 1: '" + line + "'");
-        if (!c.k.emplace(key, v).second) return bad(where + "a second K for " + key);
     }
-    if (in.bad()) return bad(": read error");
-    // Our own writes rename a whole file into place, so an empty one was made by hand (`touch`):
-    // taken as no measurement yet.
-    if (!config && !c.k.empty()) return bad(": Ks without a config line");
-    return c;
+    return parse_calibration(text.str(), "--calibration-file '" + path + "'");
 }
 
-std::string mismatch(const std::string& path, const Contents& c, const std::string& identity) {
-    if (!c.exists || c.identity.empty() || c.identity == identity) return "";
+std::string mismatch(const std::string& path, const CalibrationContents& c, const std::string& identity) {
+    if (!c.config || c.identity == identity) return "";
     return "--calibration-file '" + path + "' holds Ks measured for another configuration (" + c.identity +
            "), not this run's (" + identity + "): give another file, or delete it to measure again";
 }
@@ -124,9 +94,8 @@ private:
 void write_file(const std::string& path, const std::string& identity, const std::map<std::string, uint64_t>& k) {
     const std::string tmp = path + ".tmp";
     {
-        std::ofstream out(tmp, std::ios::trunc);
-        out << kHeader << "\nconfig " << identity << "\n";
-        for (const auto& [key, v] : k) out << "k " << key << " " << v << "\n";
+        std::ofstream out(tmp, std::ios::trunc | std::ios::binary);
+        out << format_calibration(identity, k);
         out.flush();
         if (!out) throw std::runtime_error("--calibration-file: cannot write '" + tmp + "'");
     }
@@ -139,7 +108,7 @@ void write_file(const std::string& path, const std::string& identity, const std:
 
 std::string use_calibration_file(const std::string& path, const std::string& identity) {
     if (identity.find('\n') != std::string::npos) return "--calibration-file: the configuration's name spans lines";
-    const Contents c = read_file(path);
+    const CalibrationContents c = read_file(path);
     if (!c.error.empty()) return c.error;
     if (std::string e = mismatch(path, c, identity); !e.empty()) return e;
     std::string error;
@@ -158,7 +127,7 @@ uint64_t calibrated_k(const RunContext& ctx, const std::string& key, const std::
     const auto it = cache.find(full);
     if (it != cache.end()) return it->second;
     std::optional<FileLock> lock;
-    Contents c;
+    CalibrationContents c;
     if (!g_file.path.empty()) {
         lock.emplace(g_file.path);
         c = read_file(g_file.path);  // again: another process may have written it meanwhile

@@ -189,6 +189,19 @@ TEST(Checkpoint, refuses_inconsistent_sections_even_with_a_valid_checksum) {
     CHECK_TEXT(res.error == CheckpointError::Malformed, res.message.c_str());
 }
 
+TEST(Checkpoint, refuses_a_name_that_fills_its_field_without_a_terminating_nul) {
+    auto bytes = encode_checkpoint(sample(64, 0.0f, 3));
+    // The task's 32-byte field (after header 24 + section header 16 + the board's 32), all 't':
+    // a 32-byte name that no writer of ours makes (31 at most, then NUL).
+    std::memset(&bytes[24 + 16 + 32], 't', 32);
+    const uint32_t crc = crc32(bytes.data(), bytes.size() - 4);
+    std::memcpy(&bytes[bytes.size() - 4], &crc, 4);
+    Checkpoint r;
+    const auto res = decode_checkpoint(bytes.data(), bytes.size(), r, "names");
+    CHECK_TEXT(res.error == CheckpointError::Malformed, res.message.c_str());
+    CHECK_TEXT(res.message.find("NUL") != std::string::npos, res.message.c_str());
+}
+
 TEST(Checkpoint, refuses_another_board_table_or_dimension) {
     const Checkpoint c = sample(64, 0.0f, 1);
     CheckpointMeta want = c.meta;

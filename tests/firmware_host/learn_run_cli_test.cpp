@@ -283,15 +283,20 @@ TEST(LearnRunCli, a_calibration_file_of_other_options_or_not_one_at_all_is_refus
     const std::string made = "config task=\"pendulum\" algo=\"dyna\" max-time=2\nk dyna/pendulum 1000\n";
     std::ofstream(file) << made;
     check_named_error(run + "--calibration-file " + file, "holds Ks measured for another configuration");
-    for (const char* bad : {"k dyna/pendulum 0\n", "k dyna/pendulum 12x\n", "config a\nconfig b\n",
-                            "kay dyna/pendulum 5\n", "k dyna/pendulum 5\n", "config a\nk x 1\nk x 2\n",
-                            "config a\nk x 99999999999999999999\n"}) {
-        std::ofstream(file) << bad;
+    // A config line with no options on it is a configuration too, not a wildcard.
+    std::ofstream(file) << "config \nk dyna/pendulum 1000\n";
+    check_named_error(run + "--calibration-file " + file, "holds Ks measured for another configuration");
+    using namespace std::string_literals;
+    for (const std::string& bad : {"k dyna/pendulum 0\n"s, "k dyna/pendulum 12x\n"s, "config a\nconfig b\n"s,
+                                   "kay dyna/pendulum 5\n"s, "k dyna/pendulum 5\n"s, "config a\nk x 1\nk x 2\n"s,
+                                   "config a\nk x 99999999999999999999\n"s, "config a\nk x 5\0junk\n"s}) {
+        std::ofstream(file, std::ios::binary) << bad;
         const auto r = run_program("learn", run + "--calibration-file " + file);
         CHECK(r.status != 0);
         CHECK_TEXT(r.out.find("--calibration-file '" + file + "'") != std::string::npos, r.out.c_str());
-        STRCMP_EQUAL(bad, file_text(file).c_str());
+        CHECK(bad == file_text(file));
     }
+    check_named_error(run + "--calibration-file " + dir, "not a regular file");
     check_named_error(run + "--calibration-file " + dir + "/no/such/folder/c.txt", "cannot open");
     check_named_error(run + "--lockstep 100 --calibration-file " + file, "--algo dyna with these options measures none");
     check_named_error("run --task pendulum --algo sarsa --runs 1 --calibration-file " + file,

@@ -140,6 +140,32 @@ TEST(RunConfig, reports_a_syntax_error_with_its_line) {
     CHECK(contains(e->message, "broken.toml:2"));
 }
 
+TEST(RunConfig, an_array_table_header_without_a_key_is_a_syntax_error_not_an_abort) {
+    // toml++ 3.3.0 asserted here and aborted rtdyna (found by run_config_toml_fuzz).
+    const std::string f = write_temp("[run]\nboard = \"pendulum\"\n[[ = 1\n");
+    auto r = parse({"--config", f});
+    unlink(f.c_str());
+    LONGS_EQUAL(static_cast<int>(CliResult::Mode::Exit), static_cast<int>(r.mode));
+    LONGS_EQUAL(2, r.exit_code);
+    CHECK_TEXT(contains(r.output, "Syntax"), r.output.c_str());
+    CHECK_TEXT(contains(r.output, f), r.output.c_str());
+    CHECK(r.output.find('\n') == std::string::npos);
+}
+
+TEST(RunConfig, an_error_quoting_a_two_line_key_or_string_of_the_file_stays_one_line) {
+    // TOML writes a newline inside a string or a quoted key as \n (found by run_config_toml_fuzz).
+    Config cfg;
+    auto e = apply_board_defaults(cfg, "ts/li\nk");
+    CHECK(e.has_value());
+    CHECK_TEXT(e->message.find('\n') == std::string::npos && contains(e->message, "ts/li\\nk"), e->message.c_str());
+    for (const char* text : {"[run]\n\"a\\nb\" = 1\n", "[run]\nalgo = \"dy\\nna\"\n", "\"x\\ty\" = 1\n"}) {
+        Config c;
+        e = apply_toml(c, text, "two.toml");
+        CHECK(e.has_value());
+        CHECK_TEXT(e->message.find('\n') == std::string::npos && contains(e->message, "two.toml"), e->message.c_str());
+    }
+}
+
 TEST(RunConfig, refuses_an_unknown_board) {
     Config cfg;
     auto e = apply_board_defaults(cfg, "toaster");

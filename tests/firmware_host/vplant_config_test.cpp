@@ -89,3 +89,74 @@ TEST(VplantConfig, bad_files_and_keys_are_named_in_one_line) {
     CHECK(err.find("pos_noise") != std::string::npos);
     std::remove(path.c_str());
 }
+
+TEST(VplantConfig, numbers_that_would_wrap_or_overflow_when_narrowed_are_refused_by_key) {
+    const struct {
+        const char* board;
+        Protocol protocol;
+        const char* text;
+        const char* key;
+    } cases[] = {
+        {"twolink", Protocol::Dynamixel, "[[axis]]\nservo_id = 300\n[[axis]]\nservo_id = 2\n", "servo_id"},  // was 44
+        {"pendulum", Protocol::Odrive, "[[axis]]\nodrive_node = 64.5\n", "odrive_node"},
+        {"pendulum", Protocol::Odrive, "odrive_actuator_node = [300]\n", "odrive_actuator_node"},
+        {"pendulum", Protocol::Rig, "node = 1e300\n", "node"},
+        {"pendulum", Protocol::Rig, "watchdog_ms = inf\n", "watchdog_ms"},
+        {"pendulum", Protocol::Rig, "stale_limit_polls = -1\n", "stale_limit_polls"},
+        {"pendulum", Protocol::Rig, "action_max = [nan]\n", "action_max"},
+        {"pendulum", Protocol::Rig, "[[axis]]\nscale = inf\n", "scale"},
+    };
+    for (const auto& c : cases) {
+        BoardConfig cfg;
+        CHECK(default_board_config(c.board, c.protocol, cfg));
+        const std::string err = parse_board_config(c.text, "b.toml", cfg);
+        CHECK_TEXT(err.rfind("b.toml", 0) == 0 && err.find(c.key) != std::string::npos, (c.text + (" -> " + err)).c_str());
+    }
+    const struct {
+        const char* text;
+        const char* key;
+    } virtuals[] = {
+        {"[virtual]\ntick_us = inf\n", "tick_us"},
+        {"[virtual]\ntick_us = nan\n", "tick_us"},
+        {"[virtual]\nseed = 1e30\n", "seed"},
+        {"[virtual]\nseed = 2.5\n", "seed"},
+        {"[virtual]\ntick_us = 1000\ndelay_ms = 300\n", "delay_ms"},  // 300 ticks: was cut to 255
+        {"[virtual]\ninitial = [0.0, nan]\n", "initial"},
+    };
+    for (const auto& v : virtuals) {
+        VirtualConfig vc;
+        const std::string err = parse_virtual_config(v.text, "v.toml", vc);
+        CHECK_TEXT(err.rfind("v.toml", 0) == 0 && err.find(v.key) != std::string::npos, (v.text + (" -> " + err)).c_str());
+    }
+    VirtualConfig vc;
+    CHECK_EQUAL(std::string(""), parse_virtual_config("[virtual]\ntick_us = 1000\ndelay_ms = 255\n", "v.toml", vc));
+    CHECK_EQUAL(255'000'000, vc.delay_ns);
+}
+
+TEST(VplantConfig, text_that_trips_the_toml_library_itself_is_a_syntax_error_not_an_abort) {
+    // toml++ 3.3.0 asserted on the first and aborted vplant; the second and third reached its
+    // TOML_UNREACHABLE (undefined behaviour, seen under SAN=undefined). Found by board_config_toml_fuzz.
+    BoardConfig cfg;
+    CHECK(default_board_config("pendulum", Protocol::Rig, cfg));
+    std::string err = parse_board_config("node = 2\n[[ = 1\n", "b.toml", cfg);
+    CHECK_TEXT(err.rfind("b.toml: not valid TOML", 0) == 0, err.c_str());
+    for (const char* text : {"watchdog_ms = 2\xcb\x9e\n", "protocol = \"\"\"\\\n\xc2\xa7\"\"\"\n"}) {
+        err = parse_board_config(text, "b.toml", cfg);
+        CHECK_TEXT(err.rfind("b.toml", 0) == 0 && err.find('\n') == std::string::npos, err.c_str());
+    }
+    VirtualConfig vc;
+    err = parse_virtual_config("[[ = 1\n", "v.toml", vc);
+    CHECK_TEXT(err.rfind("v.toml", 0) == 0 && err.find('\n') == std::string::npos, err.c_str());
+}
+
+TEST(VplantConfig, an_unknown_key_is_refused_by_name_so_a_typo_never_keeps_a_default) {
+    BoardConfig cfg;
+    CHECK(default_board_config("cartpole", Protocol::Rig, cfg));
+    for (const char* text : {"watchdog_mss = 100\n", "[[axis]]\nscael = 2\n[[axis]]\nscale = 1\n", "[virtul]\nseed = 2\n"}) {
+        const std::string err = parse_board_config(text, "b.toml", cfg);
+        CHECK_TEXT(err.rfind("b.toml", 0) == 0 && err.find("unknown key") != std::string::npos, err.c_str());
+    }
+    VirtualConfig vc;
+    const std::string err = parse_virtual_config("[virtual]\ntick_ms = 1\n", "v.toml", vc);
+    CHECK_TEXT(err.rfind("v.toml", 0) == 0 && err.find("virtual.tick_ms") != std::string::npos, err.c_str());
+}
