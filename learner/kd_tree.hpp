@@ -489,10 +489,14 @@ private:
         // narrow() reads dist and block_min of the live blocks and live[0, nl), all written above.
         // Where GCC does not inline it (the sanitizer builds) it cannot see that and warns that
         // the arrays may be uninitialised.
+#if defined(__GNUC__) && !defined(__clang__)  // clang has no such warning (make fuzz builds with it)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
         const unsigned within = narrow(dist, block_min, live, nl, static_cast<unsigned>(want), tau);
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
         if (within >= want && within <= kMaxRanked) {
             uint64_t ranked[kMaxRanked];
             std::size_t nr = 0;

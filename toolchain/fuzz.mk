@@ -1,5 +1,6 @@
 # make fuzz: builds a libFuzzer harness for every decoder (wire protocols: boards/*/fuzz/*.cpp,
-# hal/fuzz/*.cpp; files and configs: boards/fuzz/*.cpp, firmware_host/*/fuzz/*.cpp) with clang
+# hal/fuzz/*.cpp; files and configs: boards/fuzz/*.cpp, firmware_host/*/fuzz/*.cpp; the LWR model's
+# promise of no NaN: learner/fuzz/*.cpp) with clang
 # (-fsanitize=fuzzer,address,undefined) and runs each for FUZZ_SECONDS on its committed seed
 # corpus (<folder>/fuzz/corpus/<harness>/), new inputs going to a scratch corpus under
 # $(FUZZ_BUILD). Ends with one line per harness: executions and crashes.
@@ -9,9 +10,13 @@
 FUZZ_SECONDS ?= 30
 FUZZ_CXX     ?= clang++
 FUZZ_BUILD   := $(BUILD_ROOT)/fuzz
+# The build's -march, so that the kd-tree's 8-lane blocks take the same path (not the cross build's:
+# the harnesses run here).
 FUZZ_FLAGS   := -std=$(CXXSTD) -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-                -fno-omit-frame-pointer -I. -isystem /usr/include/eigen3 -Wall -Wextra -Werror
-FUZZ_SRCS    := $(sort $(wildcard boards/fuzz/*.cpp boards/*/fuzz/*.cpp hal/fuzz/*.cpp firmware_host/*/fuzz/*.cpp))
+                -fno-omit-frame-pointer -I. -isystem /usr/include/eigen3 -Wall -Wextra -Werror \
+                $(if $(filter arm64,$(ARCH)),,$(MARCH))
+FUZZ_SRCS    := $(sort $(wildcard boards/fuzz/*.cpp boards/*/fuzz/*.cpp hal/fuzz/*.cpp learner/fuzz/*.cpp \
+                                  firmware_host/*/fuzz/*.cpp))
 FUZZ_BINS    := $(patsubst %.cpp,$(FUZZ_BUILD)/bin/%,$(notdir $(FUZZ_SRCS)))
 # The sources a harness <dir>/fuzz/x.cpp links, all compiled with the fuzzing flags (the g++
 # archives cannot be mixed with clang's sanitizer runtime): those its `// fuzz-links:` line names,
