@@ -15,36 +15,19 @@
 #include <memory>
 
 #include "learner/lwr_model.hpp"
+#include "tests/learner/model_fixtures.hpp"
 
 using namespace rtdyna;
 using namespace rtdyna::learner;
 
 namespace {
 
+// The shapes make_lwr_model builds with one action dimension: (1,1), the pendulum's (2,1) with a
+// periodic angle, the cart-pole's (4,1) and the cart-double-pole's (6,1); three actions.
 Problem problem(int shape) {
-    // The shapes make_lwr_model builds with one action dimension: (1,1), the pendulum's (2,1) with
-    // a periodic angle, the cart-pole's (4,1) and the cart-double-pole's (6,1).
     static constexpr int kDims[] = {1, 2, 4, 6};
     const int S = kDims[shape % 4];
-    Problem p;
-    p.name = "fuzz";
-    p.state_dim = S;
-    p.action_dim = 1;
-    p.action_count = 3;
-    for (int a = 0; a < 3; ++a) p.actions[a] = {static_cast<double>(a - 1), 0.0};
-    p.action_lo = {-1.0, 0.0};
-    p.action_hi = {1.0, 0.0};
-    for (int j = 0; j < S; ++j) {
-        p.state_lo[j] = -2.0;
-        p.state_hi[j] = 2.0;
-        p.tile_width[j] = 0.2;
-    }
-    if (S >= 2) {
-        p.state_lo[0] = -M_PI;
-        p.state_hi[0] = M_PI;
-        p.periodic[0] = true;
-    }
-    return p;
+    return testing::synthetic_problem(S, S >= 2);
 }
 
 struct Bytes {
