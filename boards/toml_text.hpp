@@ -44,7 +44,8 @@ struct TomlAssertion : std::logic_error {
 namespace rtdyna::boards {
 
 struct TomlSyntaxError {
-    std::string message;  // one line: "<source>:<line>:<column>: <what is wrong>"
+    std::string message;  // one line: "<source>:<line>:<column>: <what is wrong>" (no position for
+                          // an assertion of the library's: "<source>: not valid TOML (...)")
 };
 
 // `text` parsed into `out`; on malformed text, the error (never an exception or an abort).
