@@ -247,6 +247,9 @@ std::optional<double> json_number(const std::string& text, const std::string& ke
     char* e = nullptr;
     const double v = std::strtod(b, &e);
     if (e == b) return std::nullopt;  // null or not a number
+    // JSON has no inf or nan (learn run writes null), and strtod would read them: a hand-edited
+    // or damaged file must not turn a cell's K or elapsed time into nan.
+    if (!std::isfinite(v)) return std::nullopt;
     return v;
 }
 

@@ -107,7 +107,8 @@ struct RunFile {
 std::vector<RunFile> load_results(const std::string& dir, std::vector<std::string>* problems = nullptr);
 // Parses one run's CSV text into its curve (false on a malformed line).
 bool parse_curve_csv(const std::string& text, std::vector<learner::CurvePoint>& out);
-// The value of a numeric field in a flat JSON object written by `learn run` (nullopt: absent/null).
+// The value of a numeric field in a flat JSON object written by `learn run` (nullopt: absent, null
+// or not finite).
 std::optional<double> json_number(const std::string& text, const std::string& key);
 
 struct CellStats {

@@ -169,6 +169,9 @@ TEST(LearnPlan, parses_curves_and_json_numbers_and_rejects_malformed_lines) {
     DOUBLES_EQUAL(2.5, *json_number(js, "wall_s"), 0);
     DOUBLES_EQUAL(1234, *json_number(js, "k_chosen"), 0);
     CHECK_FALSE(json_number(js, "absent").has_value());
+    // JSON has no inf or nan; strtod reads them, the report must not (found by report_results_fuzz).
+    const std::string damaged = "{\"wall_s\": nan, \"max_time_s\": 1e999, \"k_chosen\": -inf}";
+    for (const char* key : {"wall_s", "max_time_s", "k_chosen"}) CHECK_FALSE(json_number(damaged, key).has_value());
 }
 
 TEST(LearnPlan, recomputes_rise_and_end_with_the_learners_statistics) {
