@@ -61,8 +61,6 @@ bool parse_protocol(const std::string& s, Protocol& out) noexcept;
 // `path` naming it in errors (fuzzed: boards/fuzz/board_config_toml_fuzz.cpp).
 std::string load_board_config(const std::string& path, BoardConfig& cfg);
 std::string parse_board_config(const std::string& text, const std::string& path, BoardConfig& cfg);
-// The whole file as text; false and `err` (naming the file) when it cannot be read.
-bool read_text_file(const std::string& path, std::string& text, std::string& err);
 // Checks a config for consistency (dims, scales, nodes); "" when fine, else the problem.
 std::string validate(const BoardConfig& cfg);
 

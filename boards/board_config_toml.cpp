@@ -1,10 +1,6 @@
 // BoardConfig overrides from a TOML file (keys in docs/protocols.md). Setup only.
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "boards/board_config.hpp"
 #include "boards/toml_text.hpp"
@@ -14,17 +10,9 @@ namespace {
 
 std::string where(const std::string& path, const std::string& key) { return path + ": " + key; }
 
-// A finite number (TOML also writes inf and nan, which no field here can take).
-bool finite(const toml::node& n, double& out) {
-    const auto v = n.value<double>();
-    if (!v || !std::isfinite(*v)) return false;
-    out = *v;
-    return true;
-}
-
 bool number(const toml::table& t, const char* key, double& out, std::string& err, const std::string& path) {
     const toml::node* n = t.get(key);
-    if (!n || finite(*n, out)) return true;
+    if (!n || finite_number(*n, out)) return true;
     err = where(path, key) + ": expected a finite number";
     return false;
 }
@@ -36,7 +24,7 @@ bool integer(const toml::table& t, const char* key, T& out, double lo, double hi
     const toml::node* n = t.get(key);
     if (!n) return true;
     double v = 0;
-    if (finite(*n, v) && v == std::floor(v) && v >= lo && v <= hi) {
+    if (finite_number(*n, v) && v == std::floor(v) && v >= lo && v <= hi) {
         out = static_cast<T>(v);
         return true;
     }
@@ -55,7 +43,7 @@ bool array(const toml::table& t, const char* key, double* out, int cap, std::str
         return false;
     }
     for (std::size_t i = 0; i < a->size(); ++i)
-        if (!finite((*a)[i], out[i])) {
+        if (!finite_number((*a)[i], out[i])) {
             err = where(path, key) + ": element " + std::to_string(i) + " is not a finite number";
             return false;
         }
@@ -63,22 +51,6 @@ bool array(const toml::table& t, const char* key, double* out, int cap, std::str
 }
 
 }  // namespace
-
-bool read_text_file(const std::string& path, std::string& text, std::string& err) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        err = path + ": cannot read the file: " + std::strerror(errno);
-        return false;
-    }
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) {
-        err = path + ": read error";
-        return false;
-    }
-    text = ss.str();
-    return true;
-}
 
 std::string load_board_config(const std::string& path, BoardConfig& cfg) {
     std::string text, err;
@@ -88,7 +60,7 @@ std::string load_board_config(const std::string& path, BoardConfig& cfg) {
 
 std::string parse_board_config(const std::string& text, const std::string& path, BoardConfig& cfg) {
     toml::table t;
-    if (auto e = parse_toml(text, path, t)) return e->message;
+    if (auto e = parse_toml(text, path, t)) return *e;
     std::string err;
     // [virtual] is vplant's (parse_virtual_config).
     if (auto e = unknown_key(t,

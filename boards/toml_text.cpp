@@ -1,6 +1,10 @@
 #include "boards/toml_text.hpp"
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <sstream>
 
 namespace rtdyna::boards {
@@ -9,7 +13,23 @@ void toml_assertion_failed(const char* expr) {
     throw TomlAssertion(std::string("toml++ internal check failed: ") + expr);
 }
 
-std::optional<TomlSyntaxError> parse_toml(const std::string& text, const std::string& source, toml::table& out) {
+bool read_text_file(const std::string& path, std::string& text, std::string& err) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        err = path + ": cannot read the file: " + std::strerror(errno);
+        return false;
+    }
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) {
+        err = path + ": read error";
+        return false;
+    }
+    text = ss.str();
+    return true;
+}
+
+std::optional<std::string> parse_toml(const std::string& text, const std::string& source, toml::table& out) {
     std::ostringstream os;
     try {
         out = toml::parse(text, source);
@@ -19,7 +39,14 @@ std::optional<TomlSyntaxError> parse_toml(const std::string& text, const std::st
     } catch (const TomlAssertion& e) {
         os << source << ": not valid TOML (" << e.what() << ")";
     }
-    return TomlSyntaxError{one_line(os.str())};
+    return one_line(os.str());
+}
+
+bool finite_number(const toml::node& n, double& out) {
+    const auto v = n.value<double>();
+    if (!v || !std::isfinite(*v)) return false;
+    out = *v;
+    return true;
 }
 
 std::string one_line(const std::string& text) {

@@ -43,13 +43,17 @@ struct TomlAssertion : std::logic_error {
 
 namespace rtdyna::boards {
 
-struct TomlSyntaxError {
-    std::string message;  // one line: "<source>:<line>:<column>: <what is wrong>" (no position for
-                          // an assertion of the library's: "<source>: not valid TOML (...)")
-};
+// The whole file as text; false and `err` (naming the file) when it cannot be read.
+bool read_text_file(const std::string& path, std::string& text, std::string& err);
 
-// `text` parsed into `out`; on malformed text, the error (never an exception or an abort).
-std::optional<TomlSyntaxError> parse_toml(const std::string& text, const std::string& source, toml::table& out);
+// `text` parsed into `out`; on malformed text, the error (never an exception or an abort), one
+// line: "<source>:<line>:<column>: <what is wrong>" (no position for an assertion of the
+// library's: "<source>: not valid TOML (...)").
+std::optional<std::string> parse_toml(const std::string& text, const std::string& source, toml::table& out);
+
+// A number node's value when it is finite (TOML also writes inf and nan, which no field of ours
+// can take).
+bool finite_number(const toml::node& n, double& out);
 
 // `text` with its control characters written as \n, \t, \xNN: a message that quotes a file's key
 // or string (TOML writes "a\nb" for a two-line string) stays one line.

@@ -18,7 +18,7 @@ std::string load_virtual_config(const std::string& path, VirtualConfig& vc) {
 
 std::string parse_virtual_config(const std::string& text, const std::string& path, VirtualConfig& vc) {
     toml::table t;
-    if (auto e = parse_toml(text, path, t)) return e->message;
+    if (auto e = parse_toml(text, path, t)) return *e;
     const toml::node* section = t.get("virtual");
     if (!section) return "";
     const toml::table* v = section->as_table();
@@ -28,13 +28,13 @@ std::string parse_virtual_config(const std::string& text, const std::string& pat
                               "seed", "initial"},
                              "virtual."))
         return path + ": " + *e;
-    // Finite and >= 0, and below `max` so that the conversions to integers below are defined.
+    // Finite, >= 0 and at most `max`, so that the conversions to integers below are defined.
     auto num = [&](const char* key, double& out, double max) -> bool {
         const toml::node* n = v->get(key);
         if (!n) return true;
-        auto d = n->value<double>();
-        if (!d || !(*d >= 0 && *d <= max)) return false;
-        out = *d;
+        double d = 0;
+        if (!finite_number(*n, d) || !(d >= 0 && d <= max)) return false;
+        out = d;
         return true;
     };
     constexpr double kBig = 1e12;
@@ -61,10 +61,8 @@ std::string parse_virtual_config(const std::string& text, const std::string& pat
         const toml::array* a = n->as_array();
         if (!a || a->size() > static_cast<std::size_t>(kMaxStateDim)) return path + ": virtual.initial: expected up to 6 numbers";
         for (std::size_t i = 0; i < a->size(); ++i) {
-            auto d = (*a)[i].value<double>();
-            if (!d || !std::isfinite(*d))
+            if (!finite_number((*a)[i], vc.initial[i]))
                 return path + ": virtual.initial: element " + std::to_string(i) + " is not a finite number";
-            vc.initial[i] = *d;
         }
     }
     return "";

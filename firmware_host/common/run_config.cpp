@@ -3,7 +3,6 @@
 // with a default.
 #include "firmware_host/common/run_config.hpp"
 
-#include <fstream>
 #include <functional>
 #include <numbers>
 #include <sstream>
@@ -227,7 +226,7 @@ private:
 };
 
 std::optional<ConfigError> parse(const std::string& text, const std::string& source, toml::table& out) {
-    if (auto e = boards::parse_toml(text, source, out)) return ConfigError{ConfigError::Kind::Syntax, e->message};
+    if (auto e = boards::parse_toml(text, source, out)) return ConfigError{ConfigError::Kind::Syntax, *e};
     return std::nullopt;
 }
 
@@ -343,12 +342,22 @@ std::optional<ConfigError> apply_toml(Config& cfg, const std::string& text, cons
     return e;
 }
 
+namespace {
+
+// The text of a config file, or its error.
+std::optional<ConfigError> read_config_file(const std::string& path, std::string& text) {
+    std::string err;
+    if (!boards::read_text_file(path, text, err))
+        return ConfigError{ConfigError::Kind::FileUnreadable, "cannot read config file " + path};
+    return std::nullopt;
+}
+
+}  // namespace
+
 std::optional<ConfigError> apply_toml_file(Config& cfg, const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return ConfigError{ConfigError::Kind::FileUnreadable, "cannot read config file " + path};
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return apply_toml(cfg, ss.str(), path);
+    std::string text;
+    if (auto e = read_config_file(path, text)) return e;
+    return apply_toml(cfg, text, path);
 }
 
 std::optional<ConfigError> load_config(Config& cfg, const std::vector<std::string>& files,
@@ -356,11 +365,7 @@ std::optional<ConfigError> load_config(Config& cfg, const std::vector<std::strin
     std::vector<std::string> texts;
     std::string board = cfg.run.board;
     for (const auto& f : files) {
-        std::ifstream in(f, std::ios::binary);
-        if (!in) return ConfigError{ConfigError::Kind::FileUnreadable, "cannot read config file " + f};
-        std::ostringstream ss;
-        ss << in.rdbuf();
-        texts.push_back(ss.str());
+        if (auto e = read_config_file(f, texts.emplace_back())) return e;
         toml::table t;
         if (auto e = parse(texts.back(), f, t)) return e;
         if (auto* n = t["run"]["board"].node()) {

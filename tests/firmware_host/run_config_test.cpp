@@ -33,6 +33,19 @@ CliResult parse(std::vector<std::string> args) {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
+// rtdyna --config FILE with FILE holding `text`: refused with exit 2, in one line naming FILE.
+// `file` is FILE's name (gone again on return).
+CliResult refused_file(const std::string& text, std::string& file) {
+    file = write_temp(text);
+    auto r = parse({"--config", file});
+    unlink(file.c_str());
+    LONGS_EQUAL(static_cast<int>(CliResult::Mode::Exit), static_cast<int>(r.mode));
+    LONGS_EQUAL(2, r.exit_code);
+    CHECK_TEXT(contains(r.output, file), r.output.c_str());
+    CHECK(r.output.find('\n') == std::string::npos);
+    return r;
+}
+
 }  // namespace
 
 TEST_GROUP(RunConfig) {};
@@ -142,14 +155,9 @@ TEST(RunConfig, reports_a_syntax_error_with_its_line) {
 
 TEST(RunConfig, an_array_table_header_without_a_key_is_a_syntax_error_not_an_abort) {
     // toml++ 3.3.0 asserted here and aborted rtdyna (found by run_config_toml_fuzz).
-    const std::string f = write_temp("[run]\nboard = \"pendulum\"\n[[ = 1\n");
-    auto r = parse({"--config", f});
-    unlink(f.c_str());
-    LONGS_EQUAL(static_cast<int>(CliResult::Mode::Exit), static_cast<int>(r.mode));
-    LONGS_EQUAL(2, r.exit_code);
+    std::string f;
+    const auto r = refused_file("[run]\nboard = \"pendulum\"\n[[ = 1\n", f);
     CHECK_TEXT(contains(r.output, "Syntax"), r.output.c_str());
-    CHECK_TEXT(contains(r.output, f), r.output.c_str());
-    CHECK(r.output.find('\n') == std::string::npos);
 }
 
 TEST(RunConfig, an_error_quoting_a_two_line_key_or_string_of_the_file_stays_one_line) {
@@ -207,15 +215,10 @@ TEST(RunConfig, later_files_override_earlier_ones_and_the_board_file_sets_limits
 }
 
 TEST(RunConfig, a_bad_file_exits_2_naming_key_and_file) {
-    const std::string f = write_temp("[run]\nplanerz = 2\n");
-    auto r = parse({"--config", f});
-    unlink(f.c_str());
-    LONGS_EQUAL(static_cast<int>(CliResult::Mode::Exit), static_cast<int>(r.mode));
-    LONGS_EQUAL(2, r.exit_code);
+    std::string f;
+    const auto r = refused_file("[run]\nplanerz = 2\n", f);
     CHECK(contains(r.output, "UnknownKey"));
     CHECK(contains(r.output, "run.planerz"));
-    CHECK(contains(r.output, f));
-    CHECK(r.output.find('\n') == std::string::npos);
 }
 
 TEST(RunConfig, a_bad_flag_exits_2_with_one_line) {
