@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <cmath>
 
+#include "rt/ziggurat.hpp"
+
 namespace rtdyna::rt {
 
 class Rng {
@@ -38,12 +40,29 @@ public:
     uint32_t below(uint32_t n) noexcept {
         return static_cast<uint32_t>((static_cast<uint64_t>(static_cast<uint32_t>(next() >> 32)) * n) >> 32);
     }
-    // Standard normal by Box-Muller (no cached second value: keeps the state a plain copyable struct).
+    // Standard normal by the ziggurat method (rt/ziggurat.hpp): the low 8 bits of one draw pick
+    // the layer, bit 8 the sign and the top 53 bits the point in the layer's box, which is under
+    // the curve in about 99 % of draws. No cached value: the state stays a plain copyable struct.
     double normal() noexcept {
-        double u1 = uniform();
-        if (u1 < 1e-300) u1 = 1e-300;
-        const double u2 = uniform();
-        return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+        const auto& t = ziggurat::kTable;
+        for (;;) {
+            const uint64_t b = next();
+            const int i = static_cast<int>(b & 0xFF);
+            const double x = static_cast<double>(b >> 11) * 0x1.0p-53 * t.x[i];
+            const bool negative = (b >> 8) & 1;
+            if (x < t.x[i + 1]) return negative ? -x : x;
+            if (i == 0) {  // the tail beyond r (Marsaglia's method for a normal tail)
+                const double r = ziggurat::kTailStart;
+                double a, y;
+                do {
+                    a = -std::log(1.0 - uniform()) / r;
+                    y = -std::log(1.0 - uniform());
+                } while (y + y < a * a);
+                return negative ? -(r + a) : r + a;
+            }
+            // The wedge between the box's inner edge and the curve.
+            if (t.f[i] + uniform() * (t.f[i + 1] - t.f[i]) < std::exp(-0.5 * x * x)) return negative ? -x : x;
+        }
     }
 
     // The whole state, for checkpoints.
