@@ -43,17 +43,14 @@ constexpr double exp(double x) {  // |x| up to a few hundred: the table's argume
     return sum;
 }
 
-constexpr double log(double y) {  // y > 0: Halley's method on exp, after taking out y's power of 2
+constexpr double log(double y) {  // y > 0: y = 2^e m with m in [1, 2), log m = 2 atanh((m - 1) / (m + 1))
     int e = 0;
-    while (y > 2) { y *= 0.5; ++e; }
+    while (y >= 2) { y *= 0.5; ++e; }
     while (y < 1) { y *= 2; --e; }
-    double z = y - 1;  // log on [1, 2]
-    for (int i = 0; i < 8; ++i) {  // Halley's steps: cubic convergence, about four suffice
-        const double ez = exp(z), step = 2 * (y - ez) / (y + ez);
-        if (z + step == z) break;
-        z += step;
-    }
-    return z + e * 0.69314718055994530942;
+    const double t = (y - 1) / (y + 1), t2 = t * t;  // t <= 1/3: the series gains a digit per term
+    double term = t, sum = 0;
+    for (int n = 1; n < 80 && sum + term / n != sum; n += 2) { sum += term / n; term *= t2; }
+    return 2 * sum + e * 0.69314718055994530942;
 }
 
 constexpr double sqrt(double y) {
