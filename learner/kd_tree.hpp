@@ -28,6 +28,7 @@
 #include <cstring>
 #include <limits>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -280,6 +281,14 @@ private:
         return reinterpret_cast<V>(reinterpret_cast<I>(v) & 0x7fffffff);
     }
 
+    // The sum of the lanes, by halves (GCC makes eight extractions of the plain sum).
+    static int32_t sum_lanes(I8 v) noexcept {
+        I4 s = __builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7);
+        s += __builtin_shufflevector(s, s, 2, 3, 0, 1);
+        s += __builtin_shufflevector(s, s, 1, 0, 3, 2);
+        return s[0];
+    }
+
     // Bit m set when lane m of the comparison c (all ones or zero per lane) holds.
     static unsigned lane_mask(I8 c) noexcept {
 #if defined(__AVX__)
@@ -367,7 +376,9 @@ private:
     // (no ε), in three stages:
     //   1. In a tree of more than kBoundBlocks·k blocks, the k-th smallest of the blocks' minima
     //      bounds the k-th distance from above (k blocks each hold a point at least that near),
-    //      so only the blocks whose minimum is within it stay live. Otherwise all blocks are live.
+    //      so only the blocks whose minimum is within it stay live, moved to the front of the
+    //      distances (the later stages read them in a row, without an index). Otherwise all
+    //      blocks are live.
     //   2. narrow() lowers the bound by bisection until at most kSlack points more than k lie
     //      within it: a block of the leaf order holds many near points at once, so the bound of
     //      stage 1 still leaves several times k candidates, and without it there are all n.
@@ -393,21 +404,23 @@ private:
     // Lowers tau (an upper bound on the want-th distance, or infinite) by bisection on the bits of
     // a float, which order as the non-negative floats do, until at most kSlack points more than
     // want lie within it, or until ties allow no lower bound. Returns how many lie within the
-    // final tau (fewer than want only for a NaN query). A step counts the live blocks' points
-    // within the midpoint, a compare and a population count per block; about ten steps.
-    static unsigned narrow(const V8* dist, const float* block_min, const uint16_t* live, std::size_t nl,
-                           unsigned want, float& tau) noexcept {
+    // final tau (fewer than want only for a NaN query). dist and block_min hold the nl live
+    // blocks in a row. A step counts the points within the midpoint, a compare and an add per
+    // block (the lanes summed once per step); about five steps.
+    static unsigned narrow(const V8* dist, const float* block_min, std::size_t nl, unsigned want,
+                           float& tau) noexcept {
         const auto count = [&](float t) noexcept {
-            unsigned c = 0;
-            for (std::size_t i = 0; i < nl; ++i) c += static_cast<unsigned>(__builtin_popcount(lane_mask(dist[live[i]] <= t)));
-            return c;
+            I8 c = {};  // minus the points within t, per lane: a comparison gives -1 where it holds
+            #pragma GCC unroll 4
+            for (std::size_t i = 0; i < nl; ++i) c += dist[i] <= t;
+            return static_cast<unsigned>(-sum_lanes(c));
         };
         float lo_d = kInf;
-        for (std::size_t i = 0; i < nl; ++i) lo_d = std::min(lo_d, block_min[live[i]]);
+        for (std::size_t i = 0; i < nl; ++i) lo_d = std::min(lo_d, block_min[i]);
         if (!(tau < kInf)) {  // the largest distance instead (padding lanes are infinite)
             V8 hi = {};
             for (std::size_t i = 0; i < nl; ++i) {
-                const V8& r = dist[live[i]];
+                const V8& r = dist[i];
                 hi = r < kInf && r > hi ? r : hi;
             }
             tau = 0;
@@ -431,25 +444,41 @@ private:
         return within;
     }
 
-    // Sorts n distinct keys ascending, n <= kMaxRanked: each key's place is the number of keys
-    // below it, counted four at a time (no data-dependent branch).
-    static void rank_sort(uint64_t* keys, std::size_t n) noexcept {
-        using Q4 = int64_t __attribute__((vector_size(32)));
-        Q4 v[kMaxRanked / 4];
-        const std::size_t nv = (n + 3) / 4;
-        for (std::size_t g = 0; g < nv; ++g)
-            for (int l = 0; l < 4; ++l) {
-                const std::size_t i = 4 * g + static_cast<std::size_t>(l);
-                v[g][l] = i < n ? static_cast<int64_t>(keys[i]) : std::numeric_limits<int64_t>::max();  // keys < 2^63
+    // Sorts n keys ascending, n <= kMaxRanked, given in ascending order of position (their low
+    // bits, as the scan gathers them): each key's place is the number of keys below it, counted
+    // without a data-dependent branch. Counted on the distances' bits alone, eight to a
+    // comparison: key j is below key i when d_j < d_i, or d_j = d_i and j < i, which for whole
+    // numbers is d_j < d_i + [j < i]. The groups of eight are a compile-time count, so that the
+    // count of each key is one straight run of instructions (a loop of one to five rounds cost
+    // twice as many in its own control).
+    template <std::size_t NV>
+    static void rank_sort_groups(uint64_t* keys, std::size_t n) noexcept {
+        static constexpr I8 kLaneI8 = {0, 1, 2, 3, 4, 5, 6, 7};
+        I8 d[NV];
+        for (std::size_t g = 0; g < NV; ++g)
+            for (int l = 0; l < 8; ++l) {
+                const std::size_t i = 8 * g + static_cast<std::size_t>(l);
+                // A distance's bits are below 2^31 - 1 (a float's sign bit clear), so padding
+                // never counts as below.
+                d[g][l] = i < n ? static_cast<int32_t>(keys[i] >> 32) : std::numeric_limits<int32_t>::max();
             }
-        uint64_t out[kMaxRanked];
+        uint64_t out[8 * NV];
         for (std::size_t i = 0; i < n; ++i) {
-            const Q4 x = Q4{} + static_cast<int64_t>(keys[i]);
-            Q4 below = {};
-            for (std::size_t g = 0; g < nv; ++g) below += v[g] < x;  // -1 per key below
-            out[static_cast<std::size_t>(-(below[0] + below[1] + below[2] + below[3]))] = keys[i];
+            const I8 di = I8{} + static_cast<int32_t>(keys[i] >> 32), at = I8{} + static_cast<int32_t>(i);
+            I8 below = {};  // -1 per key below
+            #pragma GCC unroll 16
+            for (std::size_t g = 0; g < NV; ++g) below += d[g] < di - (kLaneI8 + static_cast<int32_t>(8 * g) < at);
+            out[static_cast<std::size_t>(-sum_lanes(below))] = keys[i];
         }
         std::copy(out, out + n, keys);
+    }
+    template <std::size_t... G>
+    static void rank_sort(uint64_t* keys, std::size_t n, std::index_sequence<G...>) noexcept {
+        const std::size_t nv = (n + 7) / 8;
+        ((nv == G + 1 ? rank_sort_groups<G + 1>(keys, n) : void()), ...);
+    }
+    static void rank_sort(uint64_t* keys, std::size_t n) noexcept {
+        rank_sort(keys, n, std::make_index_sequence<kMaxRanked / 8>{});
     }
 
     int scan(const float* q, int k, const float* period, uint32_t* idx, float* d2) const noexcept {
@@ -474,37 +503,41 @@ private:
         }
         const std::size_t want = std::min(static_cast<std::size_t>(k), n);
         float tau = kInf;
+        uint16_t live[kScanLimit / 8];  // live[i]: the block whose distances are now dist[i]
+        std::size_t nl = 0;
         if (blocks > kBoundBlocks * want) {
             float m[kScanLimit / 8];
             std::copy(block_min, block_min + blocks, m);
             std::nth_element(m, m + want - 1, m + blocks);
             tau = m[want - 1];
+            // Moving a block forward overwrites only blocks already passed (nl <= b).
+            for (std::size_t b = 0; b < blocks; ++b) {
+                live[nl] = static_cast<uint16_t>(b);
+                dist[nl] = dist[b];
+                block_min[nl] = block_min[b];
+                nl += block_min[b] <= tau ? 1 : 0;
+            }
+        } else {
+            for (std::size_t b = 0; b < blocks; ++b) live[b] = static_cast<uint16_t>(b);
+            nl = blocks;
         }
-        uint16_t live[kScanLimit / 8];  // the blocks with a point within tau
-        std::size_t nl = 0;
-        for (std::size_t b = 0; b < blocks; ++b) {
-            live[nl] = static_cast<uint16_t>(b);
-            nl += block_min[b] <= tau ? 1 : 0;
-        }
-        // narrow() reads dist and block_min of the live blocks and live[0, nl), all written above.
+        // narrow() reads dist[0, nl) and block_min[0, nl), all written above.
         // Where GCC does not inline it (the sanitizer builds) it cannot see that and warns that
         // the arrays may be uninitialised.
 #if defined(__GNUC__) && !defined(__clang__)  // clang has no such warning (make fuzz builds with it)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
-        const unsigned within = narrow(dist, block_min, live, nl, static_cast<unsigned>(want), tau);
+        const unsigned within = narrow(dist, block_min, nl, static_cast<unsigned>(want), tau);
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
 #endif
         if (within >= want && within <= kMaxRanked) {
             uint64_t ranked[kMaxRanked];
             std::size_t nr = 0;
-            for (std::size_t i = 0; i < nl; ++i) {
-                const std::size_t b = live[i];
-                for (unsigned lanes = lane_mask(dist[b] <= tau); lanes; lanes &= lanes - 1)
-                    ranked[nr++] = key(dist[b], b, __builtin_ctz(lanes));
-            }
+            for (std::size_t i = 0; i < nl; ++i)
+                for (unsigned lanes = lane_mask(dist[i] <= tau); lanes; lanes &= lanes - 1)
+                    ranked[nr++] = key(dist[i], live[i], __builtin_ctz(lanes));
             rank_sort(ranked, nr);
             for (std::size_t m = 0; m < want; ++m) {
                 idx[m] = ids_[static_cast<uint32_t>(ranked[m])];
@@ -515,16 +548,16 @@ private:
         // Many points tie with the k-th distance, or a NaN query (nothing is within tau).
         uint64_t cand[kMaxCandidates];
         std::size_t nc = 0;
-        for (std::size_t b = 0; b < blocks; ++b) {
-            if (!(block_min[b] <= tau)) continue;
+        for (std::size_t i = 0; i < nl; ++i) {
+            if (!(block_min[i] <= tau)) continue;
             if (nc + 8 > kMaxCandidates) {  // only with many equal distances: keep the best `want`
                 std::nth_element(cand, cand + want - 1, cand + nc);
                 nc = want;
                 tau = key_distance(cand[want - 1]);
             }
             // Only the lanes within tau, found by one vector comparison: about a quarter of them.
-            for (unsigned lanes = lane_mask(dist[b] <= tau); lanes; lanes &= lanes - 1)
-                cand[nc++] = key(dist[b], b, __builtin_ctz(lanes));
+            for (unsigned lanes = lane_mask(dist[i] <= tau); lanes; lanes &= lanes - 1)
+                cand[nc++] = key(dist[i], live[i], __builtin_ctz(lanes));
         }
         const std::size_t found = std::min(want, nc);
         if (found == 0) return 0;  // a NaN query: no distance is <= tau

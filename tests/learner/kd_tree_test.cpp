@@ -113,6 +113,18 @@ TEST(KdTree, a_small_tree_scanned_whole_agrees_with_brute_force) {
     check_scan_against_brute_force<4>(16, none, 25);          // exactly k
 }
 
+TEST(KdTree, a_scan_of_a_tree_large_enough_to_bound_its_blocks_first_agrees_with_brute_force) {
+    // More than kBoundBlocks·k blocks of eight: the scan keeps only the blocks whose nearest point
+    // can be among the k, moved to the front, before it narrows the bound and ranks.
+    const float none[8] = {};
+    const float two_periodic[8] = {1.0f, 0, 1.0f};
+    const auto pts = random_points(2500, 4, 26);
+    KdTree<4> tree(pts.data(), 2500, kStride);
+    CHECK(tree.choose_search(16, 0.0f, two_periodic, KnnSearch::scan));
+    check_queries(tree, pts, 2500, 16, two_periodic, 26);
+    check_queries(tree, pts, 2500, 16, none, 27);
+}
+
 TEST(KdTree, a_scan_among_many_equal_distances_still_returns_the_nearest) {
     // 1500 of 2000 points on one spot: more candidates tie with the k-th distance than their
     // buffer holds, so they are cut back to the best k on the way; ten points nearer still must
@@ -141,29 +153,38 @@ TEST(KdTree, a_scan_among_many_equal_distances_still_returns_the_nearest) {
     }
 }
 
-TEST(KdTree, a_scan_whose_kth_distance_is_shared_by_many_points_returns_k_of_the_nearest_distances) {
-    // A 4 x 4 x 4 x 4 lattice queried at its points: 16 neighbours end inside a group of up to 24
-    // points at one distance, so no bound can separate the k-th point from the next; the
-    // tied points are ranked among themselves.
-    const int n = 256, k = 16;
-    std::vector<float> pts(n * kStride, 0.0f);
+namespace {
+// A lattice of 4 points per axis queried at its points: k neighbours end inside a group of
+// points at one distance, so no bound can separate the k-th point from the next; the tied
+// points are ranked among themselves, each once.
+template <int DIM>
+void check_scan_of_a_lattice(int k) {
+    int n = 1;
+    for (int d = 0; d < DIM; ++d) n *= 4;
+    std::vector<float> pts(static_cast<std::size_t>(n) * kStride, 0.0f);
     for (int i = 0; i < n; ++i)
-        for (int d = 0, c = i; d < 4; ++d, c /= 4) pts[i * kStride + d] = 0.25f * static_cast<float>(c % 4);
-    KdTree<4> tree(pts.data(), n, kStride);
-    CHECK(tree.choose_search(k, 0.0f, nullptr));
-    const float none[4] = {};
+        for (int d = 0, c = i; d < DIM; ++d, c /= 4) pts[i * kStride + d] = 0.25f * static_cast<float>(c % 4);
+    KdTree<DIM> tree(pts.data(), static_cast<std::size_t>(n), kStride);
+    CHECK(tree.choose_search(k, 0.0f, nullptr, KnnSearch::scan));
+    const float none[DIM] = {};
     for (int p = 0; p < n; p += 17) {
         const float* q = &pts[static_cast<std::size_t>(p) * kStride];
-        const auto ref = brute(pts, n, 4, q, none);
+        const auto ref = brute(pts, n, DIM, q, none);
         uint32_t idx[64];
         float d2[64];
         CHECK_EQUAL(k, tree.knn(q, k, 0.0f, idx, d2));
         for (int i = 0; i < k; ++i) {
             DOUBLES_EQUAL(ref[i].first, d2[i], 1e-7);
-            DOUBLES_EQUAL(distance2(pts, 4, idx[i], q, none), d2[i], 1e-7);
+            DOUBLES_EQUAL(distance2(pts, DIM, idx[i], q, none), d2[i], 1e-7);
             for (int j = 0; j < i; ++j) CHECK(idx[j] != idx[i]);
         }
     }
+}
+}  // namespace
+
+TEST(KdTree, a_scan_whose_kth_distance_is_shared_by_many_points_returns_k_of_the_nearest_distances) {
+    check_scan_of_a_lattice<4>(16);  // 256 points, the 16th among up to 24 at one distance
+    check_scan_of_a_lattice<5>(20);  // 1 024 points: the blocks bounded first, then ranked
 }
 
 TEST(KdTree, the_search_is_chosen_from_the_points_scan_when_small_tree_search_when_large) {
