@@ -23,11 +23,18 @@ namespace rtdyna::learner {
 // only the mean", since Section III-D draws termination from its mean alone in either case.
 // MeanState: the stochastic readout but for s' at its mean, a diagnostic of what the draw of the
 // next state does for the planning; its counterpart, r at its mean, is DynaConfig::mean_reward.
-enum class Readout : uint8_t { stochastic, mean, mean_drawn_termination, mean_state };
+// DrawnState: s' drawn, r and termination at their means (as Mean reads them): what a planner
+// with the known reward reads, since the task's reward and termination replace the model's
+// (without_reward_draws below), so drawing them would only spend random numbers.
+enum class Readout : uint8_t { stochastic, mean, mean_drawn_termination, mean_state, drawn_state };
 // What a readout draws: every model reads its fit out through these three.
-constexpr bool draws_state(Readout r) noexcept { return r == Readout::stochastic; }
+constexpr bool draws_state(Readout r) noexcept { return r == Readout::stochastic || r == Readout::drawn_state; }
 constexpr bool draws_reward(Readout r) noexcept { return r == Readout::stochastic || r == Readout::mean_state; }
-constexpr bool draws_termination(Readout r) noexcept { return r != Readout::mean; }
+constexpr bool draws_termination(Readout r) noexcept { return r != Readout::mean && r != Readout::drawn_state; }
+// The readout r without its reward's and termination's draws: the same next state.
+constexpr Readout without_reward_draws(Readout r) noexcept {
+    return draws_state(r) ? Readout::drawn_state : Readout::mean;
+}
 
 // Why a prediction failed (never a NaN in the output): named results for the planner.
 enum class PredictStatus : uint8_t {

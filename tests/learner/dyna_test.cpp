@@ -292,6 +292,28 @@ TEST(Dyna, a_prediction_beyond_a_state_range_is_counted_and_planned_from_as_pred
     DOUBLES_EQUAL(3.0, std::max(v[0], std::max(v[1], v[2])), 1e-3);  // Q = s'[1], not clamped to 1
 }
 
+TEST(Dyna, with_the_known_reward_a_planner_draws_only_the_next_state_from_the_model) {
+    const Problem p = integrator_problem();
+    WeightTable table(1 << 14);
+    auto model = make_lwr_model(p, LwrConfig{});
+    fill(*model, 400, 3);
+    Integrator env;
+    const auto readout_of = [&](Readout configured, bool known) {
+        DynaConfig cfg = small_config();
+        cfg.readout = configured;
+        cfg.known_reward = known;
+        return Planner(p, table, *model, cfg, &env, nullptr, 1).readout();
+    };
+    // The task's reward and termination replace the model's, so they are not drawn.
+    CHECK(readout_of(Readout::stochastic, true) == Readout::drawn_state);
+    CHECK(readout_of(Readout::mean_state, true) == Readout::mean);
+    CHECK(readout_of(Readout::mean_drawn_termination, true) == Readout::mean);
+    CHECK(readout_of(Readout::mean, true) == Readout::mean);
+    // The learned reward keeps the readout asked for.
+    CHECK(readout_of(Readout::stochastic, false) == Readout::stochastic);
+    CHECK(readout_of(Readout::mean_drawn_termination, false) == Readout::mean_drawn_termination);
+}
+
 TEST(Dyna, a_prediction_beyond_a_state_range_ends_the_episode_or_is_terminal_when_asked) {
     // Every stored transition adds 3 to s[1] (range [-1, 1]) and earns 2; none terminates.
     const Problem p = integrator_problem();

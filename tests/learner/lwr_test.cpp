@@ -236,6 +236,32 @@ TEST(Lwr, the_mean_state_readout_draws_the_reward_but_not_the_next_state) {
     DOUBLES_EQUAL(m.mean.r_sd, std::sqrt(sum2 / n), 0.1 * m.mean.r_sd);
 }
 
+TEST(Lwr, the_drawn_state_readout_draws_the_next_state_alone_and_reads_reward_and_termination_at_their_means) {
+    NoisyModelAt m(11);
+    CHECK(m.mean.r_sd > 0.01 && m.mean.s_sd[0] > 0.01);
+    double sum2 = 0;
+    const int n = 1000;
+    for (int i = 0; i < n; ++i) {
+        Rng before = m.rng;
+        Prediction p;
+        CHECK(m.rd->predict(m.s, 1, Readout::drawn_state, m.rng, p) == PredictStatus::ok);
+        // The same next state as the stochastic readout's from the same stream ...
+        Prediction ps;
+        Rng same = before;
+        CHECK(m.rd->predict(m.s, 1, Readout::stochastic, same, ps) == PredictStatus::ok);
+        DOUBLES_EQUAL(ps.s_next[0], p.s_next[0], 0.0);
+        DOUBLES_EQUAL(ps.s_next[1], p.s_next[1], 0.0);
+        // ... and nothing else drawn: two normals, one per state dimension.
+        before.normal();
+        before.normal();
+        for (int w = 0; w < 4; ++w) CHECK(before.state().s[w] == m.rng.state().s[w]);
+        DOUBLES_EQUAL(m.mean.r_mean, p.r, 0.0);
+        CHECK_EQUAL(m.mean.terminal, p.terminal);
+        sum2 += (p.s_next[0] - m.mean.s_next[0]) * (p.s_next[0] - m.mean.s_next[0]);
+    }
+    DOUBLES_EQUAL(m.mean.s_sd[0], std::sqrt(sum2 / n), 0.1 * m.mean.s_sd[0]);
+}
+
 namespace {
 // 4000 published transitions s' = s on [-1, 1], each terminal with probability p, and a reader.
 struct RandomlyEndingModel {
