@@ -449,8 +449,8 @@ private:
     // without a data-dependent branch. Counted on the distances' bits alone, eight to a
     // comparison: key j is below key i when d_j < d_i, or d_j = d_i and j < i, which for whole
     // numbers is d_j < d_i + [j < i]. The groups of eight are a compile-time count, so that the
-    // count of each key is one straight run of instructions (a loop of one to five rounds cost
-    // twice as many in its own control).
+    // count of each key is one straight run of instructions (with a run-time count, the loop's
+    // own control took as many instructions as its comparisons).
     template <std::size_t NV>
     static void rank_sort_groups(uint64_t* keys, std::size_t n) noexcept {
         static constexpr I8 kLaneI8 = {0, 1, 2, 3, 4, 5, 6, 7};
