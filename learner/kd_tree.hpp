@@ -109,6 +109,55 @@ private:
 // How KdTree::choose_search decides (LwrConfig::search, `learn bench-planning --knn-search`).
 enum class KnnSearch : uint8_t { automatic, scan, walk };
 
+// The scan's ranking of its few candidates (KdTree::scan, stage 3), apart from the tree's
+// dimension so that it is built once, not once per task.
+namespace kd_rank {
+using I4 = int32_t __attribute__((vector_size(16)));
+using I8 = int32_t __attribute__((vector_size(32)));
+
+// The sum of the lanes, by halves (GCC makes eight extractions of the plain sum).
+inline int32_t sum_lanes(I8 v) noexcept {
+    I4 s = __builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7);
+    s += __builtin_shufflevector(s, s, 2, 3, 0, 1);
+    s += __builtin_shufflevector(s, s, 1, 0, 3, 2);
+    return s[0];
+}
+
+// Sorts n keys ascending, n <= 8 NV, given in ascending order of position (their low
+// bits, as the scan gathers them): each key's place is the number of keys below it, counted
+// without a data-dependent branch. Counted on the distances' bits alone, eight to a
+// comparison: key j is below key i when d_j < d_i, or d_j = d_i and j < i, which for whole
+// numbers is d_j < d_i + [j < i]. The groups of eight are a compile-time count, so that the
+// count of each key is one straight run of instructions (with a run-time count, the loop's
+// own control took as many instructions as its comparisons).
+template <std::size_t NV>
+void sort_groups(uint64_t* keys, std::size_t n) noexcept {
+    static constexpr I8 kLaneI8 = {0, 1, 2, 3, 4, 5, 6, 7};
+    I8 d[NV];
+    for (std::size_t g = 0; g < NV; ++g)
+        for (int l = 0; l < 8; ++l) {
+            const std::size_t i = 8 * g + static_cast<std::size_t>(l);
+            // A distance's bits are below 2^31 - 1 (a float's sign bit clear), so padding
+            // never counts as below.
+            d[g][l] = i < n ? static_cast<int32_t>(keys[i] >> 32) : std::numeric_limits<int32_t>::max();
+        }
+    uint64_t out[8 * NV];
+    for (std::size_t i = 0; i < n; ++i) {
+        const I8 di = I8{} + static_cast<int32_t>(keys[i] >> 32), at = I8{} + static_cast<int32_t>(i);
+        I8 below = {};  // -1 per key below
+        #pragma GCC unroll 16
+        for (std::size_t g = 0; g < NV; ++g) below += d[g] < di - (kLaneI8 + static_cast<int32_t>(8 * g) < at);
+        out[static_cast<std::size_t>(-sum_lanes(below))] = keys[i];
+    }
+    std::copy(out, out + n, keys);
+}
+template <std::size_t... G>
+void sort(uint64_t* keys, std::size_t n, std::index_sequence<G...>) noexcept {
+    const std::size_t nv = (n + 7) / 8;
+    ((nv == G + 1 ? sort_groups<G + 1>(keys, n) : void()), ...);
+}
+}  // namespace kd_rank
+
 template <int DIM>
 class KdTree {
 public:
@@ -281,14 +330,6 @@ private:
         return reinterpret_cast<V>(reinterpret_cast<I>(v) & 0x7fffffff);
     }
 
-    // The sum of the lanes, by halves (GCC makes eight extractions of the plain sum).
-    static int32_t sum_lanes(I8 v) noexcept {
-        I4 s = __builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7);
-        s += __builtin_shufflevector(s, s, 2, 3, 0, 1);
-        s += __builtin_shufflevector(s, s, 1, 0, 3, 2);
-        return s[0];
-    }
-
     // Bit m set when lane m of the comparison c (all ones or zero per lane) holds.
     static unsigned lane_mask(I8 c) noexcept {
 #if defined(__AVX__)
@@ -413,7 +454,7 @@ private:
             I8 c = {};  // minus the points within t, per lane: a comparison gives -1 where it holds
             #pragma GCC unroll 4
             for (std::size_t i = 0; i < nl; ++i) c += dist[i] <= t;
-            return static_cast<unsigned>(-sum_lanes(c));
+            return static_cast<unsigned>(-kd_rank::sum_lanes(c));
         };
         float lo_d = kInf;
         for (std::size_t i = 0; i < nl; ++i) lo_d = std::min(lo_d, block_min[i]);
@@ -444,41 +485,9 @@ private:
         return within;
     }
 
-    // Sorts n keys ascending, n <= kMaxRanked, given in ascending order of position (their low
-    // bits, as the scan gathers them): each key's place is the number of keys below it, counted
-    // without a data-dependent branch. Counted on the distances' bits alone, eight to a
-    // comparison: key j is below key i when d_j < d_i, or d_j = d_i and j < i, which for whole
-    // numbers is d_j < d_i + [j < i]. The groups of eight are a compile-time count, so that the
-    // count of each key is one straight run of instructions (with a run-time count, the loop's
-    // own control took as many instructions as its comparisons).
-    template <std::size_t NV>
-    static void rank_sort_groups(uint64_t* keys, std::size_t n) noexcept {
-        static constexpr I8 kLaneI8 = {0, 1, 2, 3, 4, 5, 6, 7};
-        I8 d[NV];
-        for (std::size_t g = 0; g < NV; ++g)
-            for (int l = 0; l < 8; ++l) {
-                const std::size_t i = 8 * g + static_cast<std::size_t>(l);
-                // A distance's bits are below 2^31 - 1 (a float's sign bit clear), so padding
-                // never counts as below.
-                d[g][l] = i < n ? static_cast<int32_t>(keys[i] >> 32) : std::numeric_limits<int32_t>::max();
-            }
-        uint64_t out[8 * NV];
-        for (std::size_t i = 0; i < n; ++i) {
-            const I8 di = I8{} + static_cast<int32_t>(keys[i] >> 32), at = I8{} + static_cast<int32_t>(i);
-            I8 below = {};  // -1 per key below
-            #pragma GCC unroll 16
-            for (std::size_t g = 0; g < NV; ++g) below += d[g] < di - (kLaneI8 + static_cast<int32_t>(8 * g) < at);
-            out[static_cast<std::size_t>(-sum_lanes(below))] = keys[i];
-        }
-        std::copy(out, out + n, keys);
-    }
-    template <std::size_t... G>
-    static void rank_sort(uint64_t* keys, std::size_t n, std::index_sequence<G...>) noexcept {
-        const std::size_t nv = (n + 7) / 8;
-        ((nv == G + 1 ? rank_sort_groups<G + 1>(keys, n) : void()), ...);
-    }
+    // The candidates, at most kMaxRanked, sorted by kd_rank::sort (above the class).
     static void rank_sort(uint64_t* keys, std::size_t n) noexcept {
-        rank_sort(keys, n, std::make_index_sequence<kMaxRanked / 8>{});
+        kd_rank::sort(keys, n, std::make_index_sequence<kMaxRanked / 8>{});
     }
 
     int scan(const float* q, int k, const float* period, uint32_t* idx, float* d2) const noexcept {
