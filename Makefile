@@ -44,8 +44,16 @@ AR       := $(CROSS)ar
 # One -march for every translation unit: Eigen's fixed-size alignment depends on it. So no call
 # crosses two vector ABIs, and -Wno-psabi silences GCC's warning that they differ (at
 # -march=x86-64 it stopped kd_tree.hpp's 8-lane blocks, which pass AVX-wide vectors by value).
+# With AVX-512 (ARCH=x86-64-v4 or native here), GCC 12's own intrinsics headers trip
+# -Wuninitialized: their undefined vectors are initialised from themselves (__Y = __Y), which
+# Eigen's 512-bit products inline (llfqi.cpp). A false alarm of the compiler's headers, so those two
+# warnings are off for such a -march, and only for it.
+ifneq ($(filter-out x86-64-v3 arm64,$(ARCH)),)
+  AVX512_WARN := $(if $(shell $(CXX) $(MARCH) -dM -E -x c++ /dev/null 2>/dev/null | grep __AVX512F__),\
+                   -Wno-uninitialized -Wno-maybe-uninitialized)
+endif
 CPPFLAGS := -I. -isystem /usr/include/eigen3 -MMD -MP $(EXTRA_CPPFLAGS)
-CXXFLAGS := -std=$(CXXSTD) $(MARCH) -O2 -g -pthread -Wall -Wextra -Werror -Wno-psabi $(SANFLAGS) $(EXTRA_CXXFLAGS)
+CXXFLAGS := -std=$(CXXSTD) $(MARCH) -O2 -g -pthread -Wall -Wextra -Werror -Wno-psabi $(AVX512_WARN) $(SANFLAGS) $(EXTRA_CXXFLAGS)
 LDFLAGS  := -pthread $(SANFLAGS) $(EXTRA_LDFLAGS)
 CPPUTEST_CFLAGS := $(shell pkg-config --cflags cpputest 2>/dev/null)
 CPPUTEST_LIBS   := -lCppUTestExt -lCppUTest
