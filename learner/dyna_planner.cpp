@@ -15,7 +15,9 @@ Planner::Planner(const Problem& p, WeightTable& table, Model& model, const DynaC
       reader_(model.make_reader()),
       env_(env),
       owner_(owner),
-      readout_(cfg.known_reward ? without_reward_draws(cfg.readout) : cfg.readout),
+      readout_(cfg.known_reward  ? without_reward_and_termination_draws(cfg.readout)
+               : cfg.mean_reward ? without_reward_draw(cfg.readout)
+                                 : cfg.readout),
       start_(cfg.start),
       known_reward_(cfg.known_reward),
       mean_reward_(cfg.mean_reward),

@@ -40,8 +40,8 @@ public:
     bool step() noexcept;
     // Why the last step made no update (for tests and diagnostics).
     PredictStatus last_status() const noexcept { return last_status_; }
-    // How it reads the model out: the configured readout, less the reward's and termination's
-    // draws with the known reward (which replaces them).
+    // How it reads the model out: the configured readout, less the draws it replaces: the
+    // reward's and termination's with the known reward, the reward's with the mean reward.
     Readout readout() const noexcept { return readout_; }
     bool in_episode() const noexcept { return in_episode_; }
     void end_episode() noexcept { in_episode_ = false; }

@@ -22,17 +22,27 @@ namespace rtdyna::learner {
 // means, termination still drawn from its Bernoulli: the other reading of Section VI-C's "taking
 // only the mean", since Section III-D draws termination from its mean alone in either case.
 // MeanState: the stochastic readout but for s' at its mean, a diagnostic of what the draw of the
-// next state does for the planning; its counterpart, r at its mean, is DynaConfig::mean_reward.
+// next state does for the planning. MeanReward, its counterpart: the stochastic readout but for r
+// at its mean, what a planner with DynaConfig::mean_reward reads (without_reward_draw below).
 // DrawnState: s' drawn, r and termination at their means (as Mean reads them): what a planner
 // with the known reward reads, since the task's reward and termination replace the model's
-// (without_reward_draws below), so drawing them would only spend random numbers.
-enum class Readout : uint8_t { stochastic, mean, mean_drawn_termination, mean_state, drawn_state };
+// (without_reward_and_termination_draws below). A planner that replaces a drawn value reads it
+// undrawn, since drawing it would only spend random numbers.
+enum class Readout : uint8_t { stochastic, mean, mean_drawn_termination, mean_state, drawn_state, mean_reward };
 // What a readout draws: every model reads its fit out through these three.
-constexpr bool draws_state(Readout r) noexcept { return r == Readout::stochastic || r == Readout::drawn_state; }
+constexpr bool draws_state(Readout r) noexcept {
+    return r == Readout::stochastic || r == Readout::drawn_state || r == Readout::mean_reward;
+}
 constexpr bool draws_reward(Readout r) noexcept { return r == Readout::stochastic || r == Readout::mean_state; }
 constexpr bool draws_termination(Readout r) noexcept { return r != Readout::mean && r != Readout::drawn_state; }
+// The readout r without its reward's draw: the same next state and termination.
+constexpr Readout without_reward_draw(Readout r) noexcept {
+    if (r == Readout::stochastic) return Readout::mean_reward;
+    if (r == Readout::mean_state) return Readout::mean_drawn_termination;
+    return r;
+}
 // The readout r without its reward's and termination's draws: the same next state.
-constexpr Readout without_reward_draws(Readout r) noexcept {
+constexpr Readout without_reward_and_termination_draws(Readout r) noexcept {
     return draws_state(r) ? Readout::drawn_state : Readout::mean;
 }
 

@@ -63,7 +63,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const uint8_t mode = in.u8();
     static constexpr Readout kReadouts[] = {Readout::stochastic, Readout::mean, Readout::mean_drawn_termination,
                                             Readout::mean_state};
-    const Readout readout = (mode & 32) ? Readout::drawn_state : kReadouts[mode % 4];
+    const Readout readout = (mode & 64) ? Readout::mean_reward : (mode & 32) ? Readout::drawn_state : kReadouts[mode % 4];
     LwrConfig cfg;
     cfg.capacity = 512;
     cfg.eps = (mode & 4) ? 0.5f : 0.0f;

@@ -292,16 +292,17 @@ TEST(Dyna, a_prediction_beyond_a_state_range_is_counted_and_planned_from_as_pred
     DOUBLES_EQUAL(3.0, std::max(v[0], std::max(v[1], v[2])), 1e-3);  // Q = s'[1], not clamped to 1
 }
 
-TEST(Dyna, with_the_known_reward_a_planner_draws_only_the_next_state_from_the_model) {
+TEST(Dyna, a_planner_draws_from_the_model_nothing_that_the_known_reward_or_the_mean_reward_replaces) {
     const Problem p = integrator_problem();
     WeightTable table(1 << 14);
     auto model = make_lwr_model(p, LwrConfig{});
     fill(*model, 400, 3);
     Integrator env;
-    const auto readout_of = [&](Readout configured, bool known) {
+    const auto readout_of = [&](Readout configured, bool known, bool mean_reward = false) {
         DynaConfig cfg = small_config();
         cfg.readout = configured;
         cfg.known_reward = known;
+        cfg.mean_reward = mean_reward;
         return Planner(p, table, *model, cfg, &env, nullptr, 1).readout();
     };
     // The task's reward and termination replace the model's, so they are not drawn.
@@ -312,6 +313,11 @@ TEST(Dyna, with_the_known_reward_a_planner_draws_only_the_next_state_from_the_mo
     // The learned reward keeps the readout asked for.
     CHECK(readout_of(Readout::stochastic, false) == Readout::stochastic);
     CHECK(readout_of(Readout::mean_drawn_termination, false) == Readout::mean_drawn_termination);
+    // The mean reward replaces the drawn reward alone.
+    CHECK(readout_of(Readout::stochastic, false, true) == Readout::mean_reward);
+    CHECK(readout_of(Readout::mean_state, false, true) == Readout::mean_drawn_termination);
+    CHECK(readout_of(Readout::mean_drawn_termination, false, true) == Readout::mean_drawn_termination);
+    CHECK(readout_of(Readout::mean, false, true) == Readout::mean);
 }
 
 TEST(Dyna, a_prediction_beyond_a_state_range_ends_the_episode_or_is_terminal_when_asked) {

@@ -236,6 +236,17 @@ TEST(Lwr, the_mean_state_readout_draws_the_reward_but_not_the_next_state) {
     DOUBLES_EQUAL(m.mean.r_sd, std::sqrt(sum2 / n), 0.1 * m.mean.r_sd);
 }
 
+namespace {
+// p's next state is the one the stochastic readout draws from the stream `before`.
+void check_stochastic_next_state(NoisyModelAt& m, const Rng& before, const Prediction& p) {
+    Prediction ps;
+    Rng same = before;
+    CHECK(m.rd->predict(m.s, 1, Readout::stochastic, same, ps) == PredictStatus::ok);
+    DOUBLES_EQUAL(ps.s_next[0], p.s_next[0], 0.0);
+    DOUBLES_EQUAL(ps.s_next[1], p.s_next[1], 0.0);
+}
+}  // namespace
+
 TEST(Lwr, the_drawn_state_readout_draws_the_next_state_alone_and_reads_reward_and_termination_at_their_means) {
     NoisyModelAt m(11);
     CHECK(m.mean.r_sd > 0.01 && m.mean.s_sd[0] > 0.01);
@@ -246,11 +257,7 @@ TEST(Lwr, the_drawn_state_readout_draws_the_next_state_alone_and_reads_reward_an
         Prediction p;
         CHECK(m.rd->predict(m.s, 1, Readout::drawn_state, m.rng, p) == PredictStatus::ok);
         // The same next state as the stochastic readout's from the same stream ...
-        Prediction ps;
-        Rng same = before;
-        CHECK(m.rd->predict(m.s, 1, Readout::stochastic, same, ps) == PredictStatus::ok);
-        DOUBLES_EQUAL(ps.s_next[0], p.s_next[0], 0.0);
-        DOUBLES_EQUAL(ps.s_next[1], p.s_next[1], 0.0);
+        check_stochastic_next_state(m, before, p);
         // ... and nothing else drawn: two normals, one per state dimension.
         before.normal();
         before.normal();
@@ -260,6 +267,24 @@ TEST(Lwr, the_drawn_state_readout_draws_the_next_state_alone_and_reads_reward_an
         sum2 += (p.s_next[0] - m.mean.s_next[0]) * (p.s_next[0] - m.mean.s_next[0]);
     }
     DOUBLES_EQUAL(m.mean.s_sd[0], std::sqrt(sum2 / n), 0.1 * m.mean.s_sd[0]);
+}
+
+TEST(Lwr, the_mean_reward_readout_draws_the_next_state_and_the_termination_but_not_the_reward) {
+    NoisyModelAt m(12);
+    CHECK(m.mean.r_sd > 0.01 && m.mean.s_sd[0] > 0.01);
+    for (int i = 0; i < 1000; ++i) {
+        Rng before = m.rng;
+        Prediction p;
+        CHECK(m.rd->predict(m.s, 1, Readout::mean_reward, m.rng, p) == PredictStatus::ok);
+        // The stochastic readout's next state from the same stream, the reward at its mean ...
+        check_stochastic_next_state(m, before, p);
+        DOUBLES_EQUAL(m.mean.r_mean, p.r, 0.0);
+        // ... and then the termination's uniform draw, with no normal for the reward between.
+        before.normal();
+        before.normal();
+        CHECK_EQUAL(before.uniform() < p.terminal_p, p.terminal);
+        for (int w = 0; w < 4; ++w) CHECK(before.state().s[w] == m.rng.state().s[w]);
+    }
 }
 
 namespace {
