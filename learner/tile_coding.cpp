@@ -8,6 +8,13 @@
 
 #include "learner/weight_table.hpp"
 
+// x86-64 only: the AVX-512 version of features_all and the CPU check that picks it.
+#if defined(__x86_64__)
+#define RTDYNA_TILE_AVX512 1
+#else
+#define RTDYNA_TILE_AVX512 0
+#endif
+
 namespace rtdyna::learner {
 
 namespace {
@@ -55,7 +62,7 @@ constexpr int64_t pos_mod(int64_t a, int64_t b) noexcept {  // b > 0, result in 
 
 }  // namespace
 
-TileCoder::TileCoder(const Problem& p, std::size_t table_size) {
+TileCoder::TileCoder(const Problem& p, std::size_t table_size, TileIsa isa) {
     if (p.state_dim < 1 || p.state_dim > kMaxStateDim)
         throw std::invalid_argument("tile coding: state dimension " + std::to_string(p.state_dim) +
                                     " outside [1, " + std::to_string(kMaxStateDim) + "]");
@@ -82,6 +89,22 @@ TileCoder::TileCoder(const Problem& p, std::size_t table_size) {
         }
         quanta_per_unit_[k] = kTilings / w;
     }
+#if RTDYNA_TILE_AVX512
+    __builtin_cpu_init();
+    avx512_ = isa == TileIsa::best && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+#else
+    (void)isa;
+#endif
+    static_assert(kMaxStateDim == 6, "one entry per state dimension");
+    static constexpr FeaturesAll kPortable[] = {
+        &TileCoder::features_all_portable<1>, &TileCoder::features_all_portable<2>,
+        &TileCoder::features_all_portable<3>, &TileCoder::features_all_portable<4>,
+        &TileCoder::features_all_portable<5>, &TileCoder::features_all_portable<6>};
+    static constexpr FeaturesAll kAvx512[] = {
+        &TileCoder::features_all_avx512<1>, &TileCoder::features_all_avx512<2>,
+        &TileCoder::features_all_avx512<3>, &TileCoder::features_all_avx512<4>,
+        &TileCoder::features_all_avx512<5>, &TileCoder::features_all_avx512<6>};
+    features_all_ = (avx512_ ? kAvx512 : kPortable)[dim_ - 1];
 }
 
 void TileCoder::quantise(const StateVec& s, Ints& q) const noexcept {
@@ -162,15 +185,7 @@ void TileCoder::features_all(const StateVec& s, Features* out) const noexcept {
     // offset o_td in [0, 16), is floor(q_d / 16) when q_d mod 16 >= o_td and one less otherwise.
     // So each dimension's term of hash_coords's sum takes one of two values, both computed once,
     // and a tiling picks one per dimension; the sum is the same mod 2^64, so the keys are too.
-    static_assert(kMaxStateDim == 6, "one case per state dimension");
-    switch (dim_) {
-        case 1: return features_all<1>(s, out);
-        case 2: return features_all<2>(s, out);
-        case 3: return features_all<3>(s, out);
-        case 4: return features_all<4>(s, out);
-        case 5: return features_all<5>(s, out);
-        default: return features_all<6>(s, out);
-    }
+    (this->*features_all_)(s, out);
 }
 
 namespace {
@@ -182,7 +197,8 @@ typedef int64_t I4 __attribute__((vector_size(4 * sizeof(int64_t))));
 typedef uint32_t W4 __attribute__((vector_size(4 * sizeof(uint32_t))));
 
 // mix64 on each lane. Passed by reference: by value a vector's ABI depends on -march (-Wpsabi).
-void mix64(const U4& in, U4& out) noexcept {
+// Always inlined, so that the AVX-512 version's products are AVX-512's.
+[[gnu::always_inline]] inline void mix64(const U4& in, U4& out) noexcept {
     U4 z = in;
     z = (z ^ (z >> 30)) * kMix1;
     z = (z ^ (z >> 27)) * kMix2;
@@ -192,20 +208,37 @@ void mix64(const U4& in, U4& out) noexcept {
 }  // namespace
 
 template <int Dim>
-void TileCoder::features_all(const StateVec& s, Features* out) const noexcept {
+void TileCoder::features_all_portable(const StateVec& s, Features* out) const noexcept {
+    features_all_body<Dim>(s, out);
+}
+
+// The same body with AVX-512's 64-bit vector product (vpmullq) in mix64, where x86-64-v3 builds
+// each 64-bit product of a lane from three 32-bit ones (the target attribute is on the
+// declaration). Still four lanes, in 256-bit registers: the control thread runs it too, and
+// 512-bit products slow some Intel cores' clock for a while after them (docs/RESULTS.md has the
+// eight-lane version's time). Called only when the CPU has AVX-512 (the constructor asks).
+template <int Dim>
+void TileCoder::features_all_avx512(const StateVec& s, Features* out) const noexcept {
+    features_all_body<Dim>(s, out);
+}
+
+template <int Dim>
+[[gnu::always_inline]] inline void TileCoder::features_all_body(const StateVec& s, Features* out) const noexcept {
     static_assert(kTilings == 16, "the split below takes q mod kTilings");
     Ints q{};
     quantise(s, q);
-    U4 at[Dim], below[Dim];  // m_d times the coordinate when q_d mod 16 >= o_td, and when not
-    I4 rest[Dim];
+    // m_d times the coordinate when q_d mod 16 >= o_td, and when not. Scalars, broadcast where
+    // used: kept as vectors, the AVX-512 version built them lane by lane at four dimensions.
+    uint64_t at[Dim], below[Dim];
+    int64_t rest[Dim];
     for (int d = 0; d < Dim; ++d) {
         const auto k = static_cast<std::size_t>(d);
         const int64_t tile = q[k] >> 4;
         int64_t prev = tile - 1;
         if (wrap_tiles_[k] > 0 && prev < 0) prev += wrap_tiles_[k];  // as coords() wraps -1
-        at[d] = U4{} + kMultiplier[k] * static_cast<uint64_t>(tile);
-        below[d] = U4{} + kMultiplier[k] * static_cast<uint64_t>(prev);
-        rest[d] = I4{} + (q[k] & 15);
+        at[d] = kMultiplier[k] * static_cast<uint64_t>(tile);
+        below[d] = kMultiplier[k] * static_cast<uint64_t>(prev);
+        rest[d] = q[k] & 15;
     }
     const uint64_t mt = kMultiplier[kMaxStateDim];
     #pragma GCC unroll 4
@@ -216,7 +249,7 @@ void TileCoder::features_all(const StateVec& s, Features* out) const noexcept {
         for (int d = 0; d < Dim; ++d) {
             I4 offset;
             std::memcpy(&offset, &kOffsets.v[d][4 * g], sizeof offset);
-            h += rest[d] >= offset ? at[d] : below[d];
+            h += (I4{} + rest[d]) >= offset ? U4{} + at[d] : U4{} + below[d];
         }
         mix64(h, h);
         for (int a = 0; a < actions_; ++a) {

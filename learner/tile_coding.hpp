@@ -26,12 +26,17 @@ struct Features {
     std::array<uint32_t, kTilings> idx{};  // weight indices, one per tiling (may collide by hashing)
 };
 
+// Which instructions features_all() hashes with: the build's -march (portable), or, where the CPU
+// has AVX-512 (DQ and VL), its 64-bit vector product, which x86-64-v3 lacks (best). The same
+// features either way.
+enum class TileIsa : uint8_t { best, portable };
+
 class TileCoder {
 public:
     // Setup code. Throws std::invalid_argument (message names the problem) when the problem has
     // no state dimensions or actions, a tile width <= 0 or not finite, or table_size is not a
     // power of two (or exceeds 2^32).
-    TileCoder(const Problem& problem, std::size_t table_size);
+    TileCoder(const Problem& problem, std::size_t table_size, TileIsa isa = TileIsa::best);
 
     // Any thread, real-time safe. action in [0, action_count). Non-finite state values are
     // mapped to tile coordinate 0 rather than invoking undefined behaviour.
@@ -44,6 +49,8 @@ public:
     // the table size; two different tiles have equal keys with probability 2^-64.
     void keys(const StateVec& s, int action, std::array<uint64_t, kTilings>& out) const noexcept;
 
+    // Whether features_all() runs its AVX-512 version (TileIsa::best on a CPU that has it).
+    bool uses_avx512() const noexcept { return avx512_; }
     int state_dim() const noexcept { return dim_; }
     int action_count() const noexcept { return actions_; }
     std::size_t table_size() const noexcept { return mask_ + 1; }
@@ -59,12 +66,22 @@ private:
     // Hash of everything but the action, and the final mix with the action.
     uint64_t hash_coords(int tiling, const Ints& c) const noexcept;
     template <int Dim>
-    void features_all(const StateVec& s, Features* out) const noexcept;
+    void features_all_portable(const StateVec& s, Features* out) const noexcept;
+    template <int Dim>
+#if defined(__x86_64__)
+    __attribute__((target("avx512f,avx512dq,avx512vl")))  // on the declaration, which callers see
+#endif
+    void features_all_avx512(const StateVec& s, Features* out) const noexcept;
+    template <int Dim>
+    void features_all_body(const StateVec& s, Features* out) const noexcept;
+    using FeaturesAll = void (TileCoder::*)(const StateVec&, Features*) const noexcept;
     static uint64_t key(uint64_t h, int action) noexcept;
     uint32_t finish(uint64_t h, int action) const noexcept {
         return static_cast<uint32_t>(key(h, action) & mask_);
     }
 
+    FeaturesAll features_all_ = nullptr;  // chosen by the constructor: dimension count and TileIsa
+    bool avx512_ = false;
     int dim_ = 0;
     int actions_ = 0;
     uint64_t mask_ = 0;

@@ -23,6 +23,7 @@
 #include "learner/dyna_planner.hpp"
 #include "learner/lwr_model.hpp"
 #include "learner/q_function.hpp"
+#include "learner/tile_coding.hpp"
 #include "learner/weight_table.hpp"
 #include "rt/periodic_loop.hpp"
 
@@ -93,6 +94,10 @@ namespace {
 
 struct Split {
     double knn_us = 0, predict_us = 0, q_us = 0;
+    // The tile coding of every action (TileCoder::features_all), ns per call: as the Q side runs
+    // it, and in its portable version (TileIsa::portable).
+    double tiles_ns = 0, tiles_portable_ns = 0;
+    bool tiles_avx512 = false;
     KnnSearchSummary search;
 };
 
@@ -168,6 +173,25 @@ Split measure_split(Model& model, const Problem& p, WeightTable& table, uint64_t
     }
     t1 = thread_cpu_s();
     out.q_us = 1e6 * (t1 - t0) / static_cast<double>(qs.size());
+    // The tile coding both ways, alternated in short blocks so that the machine's drifting speed
+    // reaches the two alike: their ratio is what the AVX-512 version saves.
+    const TileCoder portable(p, table.size(), TileIsa::portable);
+    out.tiles_avx512 = qf.coder().uses_avx512();
+    double spent[2] = {0, 0};
+    constexpr int kRounds = 10;
+    for (int round = 0; round < kRounds; ++round)
+        for (int way = 0; way < 2; ++way) {
+            const TileCoder& coder = way == 0 ? qf.coder() : portable;
+            t0 = thread_cpu_s();
+            for (std::size_t i = 0; i < qs.size(); ++i) {
+                Features fv[kMaxActions];
+                coder.features_all(qs[i], fv);
+                sink += fv[0].idx[0];
+            }
+            spent[way] += thread_cpu_s() - t0;
+        }
+    out.tiles_ns = 1e9 * spent[0] / (kRounds * static_cast<double>(qs.size()));
+    out.tiles_portable_ns = 1e9 * spent[1] / (kRounds * static_cast<double>(qs.size()));
     if (sink == 12345.678) std::printf(" ");  // keep the loops
     return out;
 }
@@ -281,6 +305,9 @@ int bench_planning_command(const BenchPlanningOptions& o) {
                     "examined %.3f of the points (automatic scans above %.2f)\n",
                     "", o.knn_search.c_str(), ks.trees, ks.points / static_cast<std::size_t>(ks.trees), ks.scanned,
                     ks.walk_fraction, KdTree<2>::kScanFraction);
+    std::printf("%-15s tile coding of every action (%s): %.0f ns per state; portable %.0f ns, %.2fx\n", "",
+                sp.tiles_avx512 ? "AVX-512" : "portable", sp.tiles_ns, sp.tiles_portable_ns,
+                sp.tiles_ns > 0 ? sp.tiles_portable_ns / sp.tiles_ns : 0.0);
     std::printf("%-15s core clock %.2f GHz (dependent adds per ns, this thread)\n", "", ghz);
     if (!o.json.empty()) {
         std::FILE* f = std::fopen(o.json.c_str(), "w");
@@ -293,11 +320,13 @@ int bench_planning_command(const BenchPlanningOptions& o) {
                      "\"updates_per_cpu_s\": %.1f, \"steps_per_s\": %.1f, \"knn_us\": %.4f, \"regression_us\": %.4f, "
                      "\"q_update_us\": %.4f, \"step_us\": %.4f, \"eps\": %g, \"neighbours\": %d, "
                      "\"unreliable_fraction\": %.5f, \"seconds\": %.2f, \"knn_search\": \"%s\", \"trees\": %d, "
-                     "\"trees_scanned\": %d, \"walk_fraction\": %.4f, \"core_ghz\": %.3f}\n",
+                     "\"trees_scanned\": %d, \"walk_fraction\": %.4f, \"core_ghz\": %.3f, \"tiles_isa\": \"%s\", "
+                     "\"tiles_ns\": %.2f, \"tiles_portable_ns\": %.2f}\n",
                      o.task.c_str(), o.model_size, o.threads, ups, ups_cpu, static_cast<double>(steps) / wall,
                      sp.knn_us, regression_us, q_us, step_us, o.eps, model->neighbours(),
                      steps ? static_cast<double>(unreliable) / static_cast<double>(steps) : 0.0, wall,
-                     o.knn_search.c_str(), ks.trees, ks.scanned, ks.walk_fraction, ghz);
+                     o.knn_search.c_str(), ks.trees, ks.scanned, ks.walk_fraction, ghz,
+                     sp.tiles_avx512 ? "avx512" : "portable", sp.tiles_ns, sp.tiles_portable_ns);
         std::fclose(f);
     }
     return 0;

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -361,4 +362,20 @@ TEST(LearnRunCli, bench_planning_reports_the_core_clock_that_turns_its_instructi
     const double ghz = std::strtod(text.c_str() + at + 12, nullptr);
     // A sanity range, not a speed: 0 or a runaway value would mean the add chain was not timed.
     CHECK_TEXT(ghz > 0.1 && ghz < 100, text.c_str());
+}
+
+TEST(LearnRunCli, bench_planning_times_the_tile_coding_both_ways_and_names_the_way_the_planners_use) {
+    if (!have_program("learn")) return;
+    const std::string json = dir + "/bp_tiles.json";
+    const auto r = run_program("learn", "bench-planning --task twolink-grl --model-size 200 --seconds 0.05 --json " + json);
+    CHECK_EQUAL_TEXT(0, r.status, r.out.c_str());
+    CHECK_TEXT(r.out.find("tile coding of every action") != std::string::npos, r.out.c_str());
+    const std::string text = file_text(json);
+    const bool avx512 = text.find("\"tiles_isa\": \"avx512\"") != std::string::npos;
+    CHECK_TEXT(avx512 || text.find("\"tiles_isa\": \"portable\"") != std::string::npos, text.c_str());
+    for (const char* field : {"\"tiles_ns\": ", "\"tiles_portable_ns\": "}) {
+        const std::size_t at = text.find(field);
+        CHECK_TEXT(at != std::string::npos, text.c_str());
+        CHECK_TEXT(std::strtod(text.c_str() + at + std::strlen(field), nullptr) > 0, text.c_str());
+    }
 }

@@ -136,45 +136,55 @@ TEST(TileCoding, maps_the_same_state_action_to_the_same_features_from_two_thread
 TEST(TileCoding, all_actions_at_once_give_each_action_the_features_it_gets_alone_in_every_dimension_count) {
     // features_all takes its own, shorter way to the same hashes (tile_coding.cpp); features()
     // is the plain one. Every state dimension count, periodic and not, at random states, across
-    // the seam at +-pi, at tile boundaries (q mod 16 = 0 and 15), negative, huge and non-finite.
+    // the seam at +-pi, at tile boundaries (q mod 16 = 0 and 15), negative, huge and non-finite;
+    // in the portable version and in the best this CPU has (AVX-512's where it has it).
     rtdyna::rt::Rng rng(17);
-    for (int dim = 1; dim <= kMaxStateDim; ++dim) {
-        Problem p;
-        p.state_dim = dim;
-        p.action_count = 1 + dim % 3 + (dim == 6 ? 6 : 0);  // 2, 3, 1, 2, 3, 9 actions
-        for (int d = 0; d < dim; ++d) {
-            p.periodic[std::size_t(d)] = d % 2 == 0;
-            p.tile_width[std::size_t(d)] = d % 2 == 0 ? kPi / (4 + 3 * d) : 0.25 + d;
-        }
-        const TileCoder tc(p, std::size_t{1} << 18);
-        std::vector<StateVec> states;
-        for (int i = 0; i < 500; ++i) {
-            StateVec s{};
-            for (int d = 0; d < dim; ++d) s[std::size_t(d)] = rng.uniform(-12, 12);
-            states.push_back(s);
-        }
-        for (double edge : {kPi, -kPi, kPi - 1e-12, -kPi + 1e-12, 0.0, -1e-12, 1e-12, 1e300, -1e300,
-                            double(NAN), double(INFINITY), -double(INFINITY)}) {
-            StateVec s{};
-            s.fill(edge);
-            states.push_back(s);
-        }
-        for (int i = 0; i < 200; ++i) {  // exactly on a quantum's edge, and just below it
-            StateVec s{};
+    for (const TileIsa isa : {TileIsa::best, TileIsa::portable}) {
+        for (int dim = 1; dim <= kMaxStateDim; ++dim) {
+            Problem p;
+            p.state_dim = dim;
+            p.action_count = 1 + dim % 3 + (dim == 6 ? 6 : 0);  // 2, 3, 1, 2, 3, 9 actions
             for (int d = 0; d < dim; ++d) {
-                const double quantum = (d % 2 == 0 ? 2 * kPi / tc.tiles_per_turn(d) : p.tile_width[std::size_t(d)]) / kTilings;
-                const double n = std::floor(rng.uniform(-40, 40));
-                s[std::size_t(d)] = (d % 2 == 0 ? -kPi : 0.0) + n * quantum - (i % 2) * 1e-12;
+                p.periodic[std::size_t(d)] = d % 2 == 0;
+                p.tile_width[std::size_t(d)] = d % 2 == 0 ? kPi / (4 + 3 * d) : 0.25 + d;
             }
-            states.push_back(s);
-        }
-        Features all[kMaxActions];
-        for (const StateVec& s : states) {
-            tc.features_all(s, all);
-            for (int a = 0; a < p.action_count; ++a) {
-                Features one;
-                tc.features(s, a, one);
-                CHECK(one.idx == all[a].idx);
+            const TileCoder tc(p, std::size_t{1} << 18, isa);
+#if defined(__x86_64__)
+            const bool has_avx512 = __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+            CHECK_EQUAL(isa == TileIsa::best && has_avx512, tc.uses_avx512());
+#else
+            CHECK_FALSE(tc.uses_avx512());
+#endif
+            std::vector<StateVec> states;
+            for (int i = 0; i < 500; ++i) {
+                StateVec s{};
+                for (int d = 0; d < dim; ++d) s[std::size_t(d)] = rng.uniform(-12, 12);
+                states.push_back(s);
+            }
+            for (double edge : {kPi, -kPi, kPi - 1e-12, -kPi + 1e-12, 0.0, -1e-12, 1e-12, 1e300, -1e300,
+                                double(NAN), double(INFINITY), -double(INFINITY)}) {
+                StateVec s{};
+                s.fill(edge);
+                states.push_back(s);
+            }
+            for (int i = 0; i < 200; ++i) {  // exactly on a quantum's edge, and just below it
+                StateVec s{};
+                for (int d = 0; d < dim; ++d) {
+                    const double tile = d % 2 == 0 ? 2 * kPi / tc.tiles_per_turn(d) : p.tile_width[std::size_t(d)];
+                    const double quantum = tile / kTilings;
+                    const double n = std::floor(rng.uniform(-40, 40));
+                    s[std::size_t(d)] = (d % 2 == 0 ? -kPi : 0.0) + n * quantum - (i % 2) * 1e-12;
+                }
+                states.push_back(s);
+            }
+            Features all[kMaxActions];
+            for (const StateVec& s : states) {
+                tc.features_all(s, all);
+                for (int a = 0; a < p.action_count; ++a) {
+                    Features one;
+                    tc.features(s, a, one);
+                    CHECK(one.idx == all[a].idx);
+                }
             }
         }
     }
