@@ -8,13 +8,6 @@
 
 #include "learner/weight_table.hpp"
 
-// x86-64 only: the AVX-512 version of features_all and the CPU check that picks it.
-#if defined(__x86_64__)
-#define RTDYNA_TILE_AVX512 1
-#else
-#define RTDYNA_TILE_AVX512 0
-#endif
-
 namespace rtdyna::learner {
 
 namespace {
@@ -89,7 +82,7 @@ TileCoder::TileCoder(const Problem& p, std::size_t table_size, TileIsa isa) {
         }
         quanta_per_unit_[k] = kTilings / w;
     }
-#if RTDYNA_TILE_AVX512
+#if defined(__x86_64__)  // elsewhere features_all_avx512 is the portable body, never chosen
     __builtin_cpu_init();
     avx512_ = isa == TileIsa::best && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
 #else
