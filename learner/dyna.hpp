@@ -54,8 +54,9 @@ struct DynaConfig {
     PlanStart start = PlanStart::experienced_start;
     bool known_reward = false;                // the task's reward and termination, not learned ones
     // A diagnostic between the two: the learned reward's predicted mean, not a draw from it
-    // (Readout::mean_reward), while the next state and termination are read out as configured. It separates what the learned reward costs
-    // by its bias from what it costs by its noise (docs/RESULTS.md, the two-link).
+    // (Readout::mean_reward), while the next state and termination are read out as configured.
+    // It separates what the learned reward costs by its bias from what it costs by its noise
+    // (docs/RESULTS.md, the two-link).
     bool mean_reward = false;
     // With mean_reward: plan on the mean plus this many predicted σ (Eq. 19) of the reward, an
     // optimism that is largest where the fit is worst. A diagnostic, off the paper (RESULTS.md).
