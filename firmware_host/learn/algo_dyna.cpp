@@ -23,6 +23,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -81,6 +82,7 @@ struct Opts {
     std::string reward_fit = "linear";
     std::string knn_search = "automatic";
     double plan_alpha_scale = 0.1;  // Section VI: planning alpha = agent alpha / 10
+    std::optional<double> plan_epsilon;  // unset: the agent's (Table I), as Algorithm 1 plans
     bool plan_in_tests = false;
     std::string model_from_tests = "none";
     bool without_learning_transitions = false;
@@ -148,6 +150,8 @@ std::string check() {
         return "--reward-fit quadratic refits the LWR model's learned reward: not with --known-reward, "
                "--perfect-model or --model sogp";
     if (!(opts.plan_alpha_scale >= 0 && opts.plan_alpha_scale <= 1)) return "--plan-alpha-scale must be in [0, 1]";
+    if (opts.plan_epsilon && !(*opts.plan_epsilon >= 0 && *opts.plan_epsilon <= 1))
+        return "--plan-epsilon must be in [0, 1]";
     if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
     Calibration calibration = Calibration::random_model;
     if (std::string e = choose("--calibrate", opts.calibrate, kCalibrations, calibration); !e.empty()) return e;
@@ -190,6 +194,7 @@ DynaConfig config_for(const RunContext& ctx) {
     c.lwr.eps = static_cast<float>(opts.eps);
     set_lwr_options(opts.knn_distance, opts.reward_fit, c.lwr, opts.knn_search);  // validated by check()
     c.alpha_scale = opts.plan_alpha_scale;
+    c.epsilon = opts.plan_epsilon.value_or(-1);  // DynaConfig: < 0 is the agent's
     c.plan_in_test_trials = opts.plan_in_tests;
     choose("--model-from-tests", opts.model_from_tests, kTestTrialDataNames, c.test_trial_data);
     c.learning_trial_transitions = !opts.without_learning_transitions;
@@ -470,6 +475,10 @@ void add_options(CLI::App& run) {
                    "dyna: planning alpha as a fraction of the agent's (Section VI: 0.1)")
         ->group(g)
         ->capture_default_str();
+    run.add_option("--plan-epsilon", opts.plan_epsilon,
+                   "dyna: the planners' epsilon-greedy epsilon (default: the agent's, Table I, as Algorithm 1 "
+                   "plans with the agent's policy; a diagnostic)")
+        ->group(g);
     run.add_flag("--plan-in-tests", opts.plan_in_tests,
                  "dyna: go on planning (K per step; with --realtime, test steps take their period) during "
                  "test trials, as rtdyna's planners do; their time is still not counted")

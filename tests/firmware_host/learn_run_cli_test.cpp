@@ -138,6 +138,14 @@ TEST(LearnRunCli, a_bad_knn_search_is_a_named_error_in_run_and_in_bench_planning
     check_named_error("bench-planning --task pendulum --model-size 100 --seconds 0.1 --knn-search tree", error);
 }
 
+TEST(LearnRunCli, a_planning_epsilon_outside_zero_to_one_is_a_named_error_and_runs_nothing) {
+    if (!have_program("learn")) return;
+    const std::string run = "run --task pendulum --algo dyna --runs 1 --max-time 1 --csv " + dir + "/none.csv ";
+    check_named_error(run + "--plan-epsilon 1.5", "--plan-epsilon must be in [0, 1]");
+    check_named_error(run + "--plan-epsilon -0.1", "--plan-epsilon must be in [0, 1]");
+    CHECK(access((dir + "/none.csv").c_str(), F_OK) != 0);
+}
+
 TEST(LearnRunCli, what_test_trials_feed_the_model_is_checked_before_anything_runs) {
     if (!have_program("learn")) return;
     const std::string run = "run --task pendulum --algo dyna --runs 1 --max-time 1 --csv " + dir + "/none.csv ";

@@ -139,6 +139,39 @@ TEST(Dyna, a_predicted_terminal_state_is_absorbing_and_ends_the_planning_episode
     DOUBLES_EQUAL(-1.0, lowest, 1e-5);
 }
 
+// One-step episodes (every prediction terminal with r = +1, α = 1) from one start state, Q = 0
+// before: each action planned gets Q = 1 there, so the count of such actions shows whether the
+// planner explored. A greedy planner keeps to the first action it drew.
+TEST(Dyna, a_planner_explores_with_its_own_epsilon_when_given_one_and_with_the_agents_otherwise) {
+    Problem p = integrator_problem();
+    p.epsilon = 0.0;  // the agent's policy: greedy
+    auto model = make_lwr_model(p, LwrConfig{});
+    const StateVec start{0.1, 0.0};
+    fill_around_origin(*model, 200, 1, start, [](Transition& t, Rng&) {
+        t.r = 1.0;
+        t.terminal = true;
+    });
+    const auto actions_planned = [&](double plan_epsilon) {
+        WeightTable table(1 << 14);
+        table.fill(0.0f);
+        DynaConfig cfg = small_config();
+        cfg.readout = Readout::mean;
+        cfg.alpha_scale = 1.0 / p.alpha;
+        cfg.epsilon = plan_epsilon;
+        Planner pl(p, table, *model, cfg, nullptr, nullptr, 5);
+        for (int i = 0; i < 60; ++i) CHECK(pl.step());
+        QFunction q(p, table);
+        double v[kMaxActions];
+        q.values(start, v);
+        int n = 0;
+        for (int a = 0; a < p.action_count; ++a) n += std::fabs(v[a] - 1.0) < 1e-5;
+        return n;
+    };
+    CHECK_EQUAL(1, actions_planned(-1.0));  // the agent's ε = 0
+    CHECK_EQUAL(1, actions_planned(0.0));
+    CHECK_EQUAL(3, actions_planned(1.0));
+}
+
 // Each one-step episode (every prediction terminal, α = 1) writes -1 into Q at the state it began
 // in, so Q shows which start states were planned from.
 TEST(Dyna, planning_from_the_task_start_distribution_draws_fresh_starts_instead_of_experienced_ones) {
