@@ -6,6 +6,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "firmware_host/common/cli_numbers.hpp"
+
 namespace rtdyna::fw {
 
 namespace {
@@ -79,6 +81,7 @@ CliResult parse_command_line(int argc, const char* const* argv) {
     report->add_option("DIR", report_dir, "log folder of a run")->required()->check(CLI::ExistingDirectory);
 
     try {
+        rtdyna::fw::refuse_malformed_numbers(app);
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp&) {
         res.mode = CliResult::Mode::Exit;

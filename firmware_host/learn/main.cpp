@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "firmware_host/common/cli_numbers.hpp"
 #include "firmware_host/learn/algo_registry.hpp"
 #include "firmware_host/learn/commands.hpp"
 
@@ -128,6 +129,7 @@ int main(int argc, char** argv) {
     CLI::App* list = app.add_subcommand("list", "list tasks and algorithms");
 
     try {
+        rtdyna::fw::refuse_malformed_numbers(app);
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);

@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 
+#include "firmware_host/common/cli_numbers.hpp"
 #include "firmware_host/rtjitter/load.hpp"
 #include "firmware_host/rtjitter/report.hpp"
 #include "rt/alloc_guard.hpp"
@@ -93,6 +94,7 @@ int main(int argc, char** argv) {
     app.add_flag("--load-only", o.load_only, "only run the --load threads for --duration-s (a load generator)");
     app.add_flag("-q,--quiet", o.quiet, "print only the table");
     try {
+        rtdyna::fw::refuse_malformed_numbers(app);
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);

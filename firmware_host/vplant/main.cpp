@@ -17,6 +17,7 @@
 #include "boards/board_factory.hpp"
 #include "boards/virtual/virtual_board.hpp"
 #include "boards/virtual/virtual_config.hpp"
+#include "firmware_host/common/cli_numbers.hpp"
 #include "firmware_host/common/task_registry.hpp"
 #include "hal/bus_spec.hpp"
 #include "hal/loopback_bus.hpp"
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
     app.add_option("--duration", o.duration, "run this long (s); 0: until SIGINT/SIGTERM (loopback: 2 s)")->check(CLI::NonNegativeNumber);
     app.add_option("--status-every", o.status_every, "status line period (s); 0: none")->check(CLI::NonNegativeNumber);
     try {
+        rtdyna::fw::refuse_malformed_numbers(app);
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);
