@@ -84,11 +84,7 @@ RtError PeriodicLoop::launch() {
     cpu_set_t cpus;
     CPU_ZERO(&cpus);
     if (cfg_.cpu >= 0) {
-        cpu_set_t allowed;
-        CPU_ZERO(&allowed);
-        if (cfg_.cpu >= CPU_SETSIZE || sched_getaffinity(0, sizeof allowed, &allowed) != 0 ||
-            !CPU_ISSET(cfg_.cpu, &allowed))
-            return RtError::invalid_cpu;
+        if (!cpu_allowed(cfg_.cpu)) return RtError::invalid_cpu;
         CPU_SET(cfg_.cpu, &cpus);
     }
     if (!stack_ok_) return RtError::stack_unavailable;

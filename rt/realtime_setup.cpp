@@ -1,6 +1,7 @@
 #include "rt/realtime_setup.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -52,6 +53,13 @@ int rt_exit_status(RtError e, bool best_effort) noexcept {
     if (e == RtError::ok) return 0;
     if (rt_error_is_privilege(e) && best_effort) return 0;
     return 2;
+}
+
+bool cpu_allowed(int cpu) noexcept {
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    return cpu >= 0 && cpu < CPU_SETSIZE && sched_getaffinity(0, sizeof allowed, &allowed) == 0 &&
+           CPU_ISSET(cpu, &allowed);
 }
 
 namespace {

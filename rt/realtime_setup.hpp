@@ -36,6 +36,10 @@ bool rt_error_is_privilege(RtError e) noexcept;
 // 0 for ok; for a privilege error 0 when best_effort (the caller degrades) else 2; 2 otherwise.
 int rt_exit_status(RtError e, bool best_effort) noexcept;
 
+// Whether `cpu` exists and this process may run on it (its affinity mask): the check behind
+// RtError::invalid_cpu, for programs to refuse a bad CPU flag before anything starts.
+bool cpu_allowed(int cpu) noexcept;
+
 // The privileged calls rt/ makes. Tests replace members (e.g. with a function returning EPERM)
 // through ScopedRtSyscalls; programs never touch this.
 struct RtSyscalls {

@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -28,6 +29,8 @@
 #include <string>
 #include <thread>
 
+#include "firmware_host/common/cli_numbers.hpp"
+#include "firmware_host/common/output_file.hpp"
 #include "firmware_host/learn/algo_registry.hpp"
 #include "firmware_host/learn/bench_planning.hpp"
 #include "firmware_host/learn/choice.hpp"
@@ -46,6 +49,7 @@
 #include "learner/sarsa_lambda.hpp"
 #include "learner/weight_table.hpp"
 #include "rt/periodic_loop.hpp"
+#include "rt/realtime_setup.hpp"
 
 namespace rtdyna::fw::learn {
 namespace {
@@ -152,7 +156,10 @@ std::string check() {
     if (!(opts.plan_alpha_scale >= 0 && opts.plan_alpha_scale <= 1)) return "--plan-alpha-scale must be in [0, 1]";
     if (opts.plan_epsilon && !(*opts.plan_epsilon >= 0 && *opts.plan_epsilon <= 1))
         return "--plan-epsilon must be in [0, 1]";
-    if (!(opts.calibrate_s > 0)) return "--calibrate-seconds must be > 0";
+    if (!(opts.calibrate_s > 0 && opts.calibrate_s <= kMaxCalibrateSeconds))
+        return "--calibrate-seconds must be in (0, " + std::to_string(static_cast<int>(kMaxCalibrateSeconds)) + "]";
+    if (opts.calibrate_size > opts.capacity)
+        return "--calibrate-size must not exceed --model-capacity (" + std::to_string(opts.capacity) + ")";
     Calibration calibration = Calibration::random_model;
     if (std::string e = choose("--calibrate", opts.calibrate, kCalibrations, calibration); !e.empty()) return e;
     if (calibration != Calibration::random_model && (opts.lockstep >= 0 || opts.realtime))
@@ -171,6 +178,9 @@ std::string check() {
     std::vector<long> c;
     std::string err;
     if (!opts.cpus.empty() && !parse_ints(opts.cpus, c, err)) return "--cpus: " + err;
+    for (long cpu : c)
+        if (cpu < 0 || cpu > std::numeric_limits<int>::max() || !rt::cpu_allowed(static_cast<int>(cpu)))
+            return "--cpus: CPU " + std::to_string(cpu) + " does not exist or is not in this process's affinity mask";
     return {};
 }
 
@@ -440,7 +450,9 @@ void add_options(CLI::App& run) {
         run.add_flag("--single-threaded", opts.single_threaded, "dyna: plan inline in the agent's step (no threads)")
             ->group(g);
     if (!run.get_option_no_throw("--lockstep"))
-        run.add_option("--lockstep", opts.lockstep, "dyna: exactly K planning steps per control step")->group(g);
+        run.add_option("--lockstep", opts.lockstep, "dyna: exactly K planning steps per control step")
+            ->group(g)
+            ->check(CLI::Range(1L, kMaxLockstepK));
     if (!run.get_option_no_throw("--realtime"))
         run.add_flag("--realtime", opts.realtime,
                      "dyna: learning trials' control steps at the task's period in wall-clock time, the planners "
@@ -463,7 +475,8 @@ void add_options(CLI::App& run) {
         ->capture_default_str();
     run.add_option("--calibrate-size", opts.calibrate_size,
                    "dyna: model size for the rate measurement (default min(10000, budget/step))")
-        ->group(g);
+        ->group(g)
+        ->check(CLI::Range(kMinCalibrateSize, kMaxCalibrateSize));
     run.add_option("--calibrate-seconds", opts.calibrate_s,
                    "dyna: length of the rate measurement (after " + std::to_string(kCalibrationWarmupMs) + " ms of warm-up)")
         ->group(g)
@@ -532,10 +545,13 @@ void add_options(CLI::App& run) {
     b->add_option("--model-size", bench_opts.model_size, "transitions in the model")->capture_default_str();
     b->add_option("--threads", bench_opts.threads, "planning threads")->capture_default_str();
     b->add_option("--seconds", bench_opts.seconds, "measurement length")->capture_default_str();
-    b->add_option("--steps", bench_opts.steps, "only run this many steps on one thread (for callgrind)");
+    b->add_option("--steps", bench_opts.steps, "only run this many steps on one thread (for callgrind)")
+        ->check(at_least(1));
     b->add_option("--knn-eps", bench_opts.eps, "approximate kNN epsilon")->capture_default_str();
     b->add_option("--seed", bench_opts.seed, "seed")->capture_default_str();
-    b->add_option("--leaf-size", bench_opts.leaf_size, "kd-tree leaf size")->capture_default_str();
+    b->add_option("--leaf-size", bench_opts.leaf_size, "kd-tree leaf size")
+        ->capture_default_str()
+        ->check(at_least(1));
     b->add_option("--knn-distance", bench_opts.knn_distance, "neighbour distance on angles: periodic or plain")
         ->capture_default_str();
     b->add_option("--reward-fit", bench_opts.reward_fit, "LWR fit of the reward: linear or quadratic")
@@ -543,7 +559,7 @@ void add_options(CLI::App& run) {
     b->add_option("--knn-search", bench_opts.knn_search,
                   "how each kd-tree finds neighbours: automatic, " + forced_scan + " or walk")
         ->capture_default_str();
-    b->add_option("--json", bench_opts.json, "write the figures as JSON");
+    b->add_option("--json", bench_opts.json, "write the figures as JSON")->check(nonempty_file_name);
     b->callback([] {
         const int rc = bench_planning_command(bench_opts);
         std::fflush(stdout);

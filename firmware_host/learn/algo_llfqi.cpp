@@ -79,7 +79,10 @@ std::string check() {
     if (!s.single_threaded && (s.threads < 1 || s.threads > 64))
         return "--threads must be in [1, 64] for llfqi (got " + std::to_string(s.threads) + ")";
     if (opts.capacity < 100) return "--llfqi-capacity must be >= 100";
-    if (!(opts.calibrate_s > 0)) return "--llfqi-calibrate-seconds must be > 0";
+    if (!(opts.calibrate_s > 0 && opts.calibrate_s <= kMaxCalibrateSeconds))
+        return "--llfqi-calibrate-seconds must be in (0, " + std::to_string(static_cast<int>(kMaxCalibrateSeconds)) + "]";
+    if (opts.calibrate_size > opts.capacity)
+        return "--llfqi-calibrate-size must not exceed --llfqi-capacity (" + std::to_string(opts.capacity) + ")";
     return {};
 }
 
@@ -175,7 +178,9 @@ void add_options(CLI::App& run) {
     if (!run.get_option_no_throw("--threads"))
         run.add_option("--threads", own.threads, "llfqi: evaluation threads P")->group(g);
     if (!run.get_option_no_throw("--lockstep"))
-        run.add_option("--lockstep", own.lockstep, "llfqi: exactly K evaluator updates per control step")->group(g);
+        run.add_option("--lockstep", own.lockstep, "llfqi: exactly K evaluator updates per control step")
+            ->group(g)
+            ->check(CLI::Range(1L, kMaxLockstepK));
     if (!run.get_option_no_throw("--single-threaded"))
         run.add_flag("--single-threaded", own.single_threaded, "llfqi: updates inline in the agent's step")->group(g);
     if (!run.get_option_no_throw("--realtime-equivalent"))
@@ -189,7 +194,8 @@ void add_options(CLI::App& run) {
         ->capture_default_str();
     run.add_option("--llfqi-calibrate-size", opts.calibrate_size,
                    "llfqi: samples for the rate measurement (default min(10000, budget/step))")
-        ->group(g);
+        ->group(g)
+        ->check(CLI::Range(kMinCalibrateSize, kMaxCalibrateSize));
     run.add_option("--llfqi-calibrate-seconds", opts.calibrate_s, "llfqi: length of the rate measurement")
         ->group(g)
         ->capture_default_str();

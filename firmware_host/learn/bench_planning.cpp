@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "firmware_host/common/output_file.hpp"
 #include "firmware_host/common/task_registry.hpp"
 #include "firmware_host/learn/lwr_options.hpp"
 #include "learner/dyna.hpp"
@@ -220,10 +221,19 @@ int bench_planning_command(const BenchPlanningOptions& o) {
         std::fprintf(stderr, "learn bench-planning: --threads must be in [1, 32]\n");
         return 2;
     }
-    if (!(o.seconds > 0) || !(o.eps >= 0)) {
-        std::fprintf(stderr, "learn bench-planning: --seconds must be > 0 and --eps >= 0\n");
+    if (!(o.seconds > 0 && o.seconds <= 600)) {
+        std::fprintf(stderr, "learn bench-planning: --seconds must be in (0, 600]\n");
         return 2;
     }
+    if (!(o.eps >= 0)) {
+        std::fprintf(stderr, "learn bench-planning: --knn-eps must be >= 0\n");
+        return 2;
+    }
+    if (!o.json.empty())
+        if (const std::string e = check_output_file("--json", o.json); !e.empty()) {
+            std::fprintf(stderr, "learn bench-planning: %s\n", e.c_str());
+            return 2;
+        }
     DynaConfig cfg;
     if (const std::string e = set_lwr_options(o.knn_distance, o.reward_fit, cfg.lwr, o.knn_search); !e.empty()) {
         std::fprintf(stderr, "learn bench-planning: %s\n", e.c_str());
@@ -232,7 +242,7 @@ int bench_planning_command(const BenchPlanningOptions& o) {
     const Problem& p = task->problem;
     cfg.lwr.capacity = static_cast<std::size_t>(o.model_size);
     cfg.lwr.eps = static_cast<float>(o.eps);
-    cfg.lwr.leaf_size = static_cast<std::size_t>(std::max(1L, o.leaf_size));
+    cfg.lwr.leaf_size = static_cast<std::size_t>(o.leaf_size);  // >= 1: its option's check
     std::string why;
     auto model = make_lwr_model(p, cfg.lwr, &why);
     if (!model) {

@@ -64,6 +64,11 @@ struct StartsOptions {
     int trials = 100;  // learning trials (each followed by its test trial)
 };
 
+// The longest --max-time: 116 days of simulated learning, 500 times the longest default budget
+// (task_settings.cpp). A run keeps one curve point per trial in memory, and a larger value is a
+// typo that would run for ever.
+inline constexpr double kMaxSimulatedSeconds = 1e7;
+
 // Exit status: 0 ok, 2 bad arguments (one line on stderr), 1 a run failed.
 int run_command(const RunOptions& o);
 int rollout_command(const RolloutOptions& o);

@@ -33,8 +33,8 @@ int hashstats_command(const HashStatsOptions& o) {
         std::fprintf(stderr, "learn hashstats: unknown task '%s'\n", o.task.c_str());
         return 2;
     }
-    if (!(o.max_time_s > 0)) {
-        std::fprintf(stderr, "learn hashstats: --max-time must be > 0\n");
+    if (!(o.max_time_s > 0 && o.max_time_s <= kMaxSimulatedSeconds)) {
+        std::fprintf(stderr, "learn hashstats: --max-time must be in (0, %g] seconds\n", kMaxSimulatedSeconds);
         return 2;
     }
     if (o.table_bits < 10 || o.table_bits > 30) {

@@ -141,6 +141,12 @@ uint64_t calibrated_k(const RunContext& ctx, const std::string& key, const std::
         }
     }
     const uint64_t k = measure();
+    // A K of 0 or past --lockstep's bound measured nothing real (e.g. a calibration too short to
+    // finish one step): never run on it, nor keep it for later runs.
+    if (k < 1 || k > static_cast<uint64_t>(kMaxLockstepK))
+        throw std::runtime_error(key + ": the calibration measured K = " + std::to_string(k) +
+                                 " per control step, outside [1, " + std::to_string(kMaxLockstepK) +
+                                 "]: give --lockstep K, or a longer calibration");
     if (lock) {
         c.k[full] = k;
         write_file(g_file.path, g_file.identity, c.k);

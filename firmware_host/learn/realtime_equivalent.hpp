@@ -10,6 +10,19 @@
 
 namespace rtdyna::fw::learn {
 
+// The bounds of K and of its measurement, for dyna's and llfqi's options alike:
+// - --lockstep K in [1, 10^8]: K = 0 would be SARSA without saying so, and 10^8 is about 100 times
+//   the Ks LLFQI calibrates to (dyna's are about 2·10^4): more is a typo that would take days of
+//   wall time per simulated second;
+// - a calibration model of 100 to 10^7 transitions (bench-planning's largest): on fewer the
+//   predictions fail at once, and the rate measured is not planning's (a 0-transition model gave
+//   K = 2.3·10^6);
+// - a calibration of at most 10 minutes.
+inline constexpr long kMaxLockstepK = 100'000'000;
+inline constexpr long kMinCalibrateSize = 100;
+inline constexpr long kMaxCalibrateSize = 10'000'000;
+inline constexpr double kMaxCalibrateSeconds = 600;
+
 // `learn run --calibration-file FILE`: the Ks calibrated_k measures are kept in FILE and read back
 // by later runs of the same configuration, in this process or another (the runs of one cell of a
 // `learn plan` sweep then share one measurement: the first to take FILE.lock measures, the others

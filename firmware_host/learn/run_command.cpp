@@ -2,18 +2,23 @@
 // --progress-every seconds within one), the final table (mean and 95 % CI over runs), learning
 // curves as CSV and the table as JSON. A run's curve reaches the CSV as soon as it and every run
 // before it have finished, so an interrupted batch keeps its finished runs, in the batch's order.
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
+#include "firmware_host/common/output_file.hpp"
 #include "firmware_host/common/task_registry.hpp"
 #include "firmware_host/learn/algo_registry.hpp"
 #include "firmware_host/learn/commands.hpp"
@@ -102,8 +107,8 @@ int run_command(const RunOptions& o) {
     if (o.jobs < 1) return bad("--jobs must be >= 1 (got " + std::to_string(o.jobs) + ")");
     if (o.table_bits < 10 || o.table_bits > 30)
         return bad("--table-bits must be in [10, 30] (got " + std::to_string(o.table_bits) + ")");
-    if (o.max_time_s && !(*o.max_time_s > 0.0 && std::isfinite(*o.max_time_s)))
-        return bad("--max-time must be a positive number of seconds");
+    if (o.max_time_s && !(*o.max_time_s > 0.0 && *o.max_time_s <= kMaxSimulatedSeconds))
+        return bad("--max-time must be in (0, " + num(kMaxSimulatedSeconds) + "] seconds (got " + num(*o.max_time_s) + ")");
     if (o.threshold && !std::isfinite(*o.threshold)) return bad("--threshold must be finite");
     if (!(o.progress_every_s >= 0.0 && std::isfinite(o.progress_every_s)))
         return bad("--progress-every must be a number of seconds >= 0");
@@ -150,20 +155,27 @@ int run_command(const RunOptions& o) {
         tp.threshold = o.threshold ? *o.threshold : ts->rise_threshold;
         plans.push_back(tp);
     }
+    // The files are checked here but opened only once there is something to put in them, so that
+    // a batch whose runs all fail leaves an earlier batch's results as they were.
+    for (const auto& [flag, path] : {std::pair{"--csv", &o.csv}, std::pair{"--json", &o.json}})
+        if (!path->empty())
+            if (const std::string err = check_output_file(flag, *path); !err.empty()) return bad(err);
+    if (!o.csv.empty() && !o.json.empty() && same_file(o.csv, o.json))
+        return bad("--csv and --json name the same file '" + o.csv + "'");
     std::FILE* csv = nullptr;
-    if (!o.csv.empty()) {
+    bool csv_failed = false;
+    // With print_mu held (or before any worker): the CSV, opened and headed on its first curve.
+    auto open_csv = [&]() -> bool {
+        if (csv || csv_failed) return csv != nullptr;
         csv = std::fopen(o.csv.c_str(), "w");
-        if (!csv) return bad("cannot write --csv file '" + o.csv + "'");
-        std::fprintf(csv, "task,algo,run,sim_time_s,test_return\n");
-    }
-    std::FILE* json = nullptr;
-    if (!o.json.empty()) {
-        json = std::fopen(o.json.c_str(), "w");
-        if (!json) {
-            if (csv) std::fclose(csv);
-            return bad("cannot write --json file '" + o.json + "'");
+        if (!csv) {
+            csv_failed = true;
+            std::fprintf(stderr, "learn: cannot write --csv file '%s': %s\n", o.csv.c_str(), std::strerror(errno));
+            return false;
         }
-    }
+        std::fprintf(csv, "task,algo,run,sim_time_s,test_return\n");
+        return true;
+    };
     const std::size_t table_size = std::size_t{1} << o.table_bits;
 
     // ---- Run. ----
@@ -182,15 +194,15 @@ int run_command(const RunOptions& o) {
         // no unfinished run before it, so the file is the same whatever --jobs is.
         auto write_finished_curves = [&](int i) {
             out[static_cast<std::size_t>(i)].finished = true;
-            if (!csv) return;
+            if (o.csv.empty()) return;
             for (; csv_written < o.runs && out[static_cast<std::size_t>(csv_written)].finished; ++csv_written) {
                 const RunOutcome& ro = out[static_cast<std::size_t>(csv_written)];
-                if (!ro.error.empty()) continue;
+                if (!ro.error.empty() || !open_csv()) continue;
                 for (const auto& pt : ro.result.curve)
                     std::fprintf(csv, "%s,%s,%d,%.17g,%.17g\n", tp.task->name, o.algo.c_str(),
                                  batch_index(csv_written) + 1, pt.sim_time_s, pt.test_return);
             }
-            std::fflush(csv);
+            if (csv) std::fflush(csv);
         };
         auto worker = [&] {
             for (int i = next++; i < o.runs; i = next++) {
@@ -293,7 +305,10 @@ int run_command(const RunOptions& o) {
         }
         summaries.push_back(s);
     }
-    if (csv) std::fclose(csv);
+    if (csv && std::fclose(csv) != 0) {
+        std::fprintf(stderr, "learn: cannot write --csv file '%s': %s\n", o.csv.c_str(), std::strerror(errno));
+        csv_failed = true;
+    }
 
     // ---- The final table. ----
     std::printf("\n%-16s %-8s %5s %22s %8s %22s %9s\n", "task", "algo", "runs", "rise s mean (95% CI)",
@@ -324,7 +339,14 @@ int run_command(const RunOptions& o) {
         if (cpu) std::printf(", %.2f planning CPU-s per second planned", *cpu);
         std::printf("\n");
     }
-    if (json) {
+    // Every run failed: an earlier batch's JSON stays as it was (the errors are above).
+    const bool any_run = std::any_of(summaries.begin(), summaries.end(), [](const Summary& s) { return s.runs > 0; });
+    if (!o.json.empty() && any_run) {
+        std::FILE* json = std::fopen(o.json.c_str(), "w");
+        if (!json) {
+            std::fprintf(stderr, "learn: cannot write --json file '%s': %s\n", o.json.c_str(), std::strerror(errno));
+            return 1;
+        }
         std::fprintf(json, "[\n");
         for (std::size_t i = 0; i < summaries.size(); ++i) {
             const Summary& s = summaries[i];
@@ -346,9 +368,12 @@ int run_command(const RunOptions& o) {
             std::fprintf(json, "}%s\n", i + 1 < summaries.size() ? "," : "");
         }
         std::fprintf(json, "]\n");
-        std::fclose(json);
+        if (std::fclose(json) != 0) {
+            std::fprintf(stderr, "learn: cannot write --json file '%s': %s\n", o.json.c_str(), std::strerror(errno));
+            return 1;
+        }
     }
-    return failures ? 1 : 0;
+    return failures || csv_failed ? 1 : 0;
 }
 
 int list_command() {

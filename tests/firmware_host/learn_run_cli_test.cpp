@@ -387,3 +387,81 @@ TEST(LearnRunCli, bench_planning_times_the_tile_coding_both_ways_and_names_the_w
         CHECK_TEXT(std::strtod(text.c_str() + at + std::strlen(field), nullptr) > 0, text.c_str());
     }
 }
+
+TEST(LearnRunCli, a_run_refused_for_one_output_path_leaves_the_other_outputs_earlier_contents) {
+    if (!have_program("learn")) return;
+    const std::string csv = dir + "/old.csv", json = dir + "/old.json";
+    std::ofstream(csv) << "earlier,curves\n";
+    std::ofstream(json) << "[earlier]\n";
+    auto r = run_program("learn", sarsa_batch(csv, "--runs 1 --json " + dir + "/missing/x.json"));
+    CHECK_EQUAL_TEXT(2, r.status, r.out.c_str());
+    CHECK_TEXT(r.out.find("--json '" + dir + "/missing/x.json'") != std::string::npos, r.out.c_str());
+    STRCMP_EQUAL("earlier,curves\n", file_text(csv).c_str());  // was cut to its header before
+    r = run_program("learn", sarsa_batch(dir, "--runs 1 --json " + json));  // --csv a folder
+    CHECK_EQUAL_TEXT(2, r.status, r.out.c_str());
+    CHECK_TEXT(r.out.find("is a folder") != std::string::npos, r.out.c_str());
+    STRCMP_EQUAL("[earlier]\n", file_text(json).c_str());
+}
+
+TEST(LearnRunCli, one_file_for_csv_and_json_or_an_empty_file_name_is_a_named_error) {
+    if (!have_program("learn")) return;
+    check_named_error(sarsa_batch(dir + "/same", "--runs 1 --json " + dir + "/same"), "--csv and --json name the same file");
+    check_named_error(sarsa_batch(dir + "/a.csv", "--runs 1 --json " + dir + "/../" +
+                                                      dir.substr(dir.rfind('/') + 1) + "/a.csv"),
+                      "the same file");
+    check_named_error("run --task pendulum --runs 1 --max-time 1 --csv ''", "--csv: needs a file name");
+    check_named_error("run --task pendulum --runs 1 --max-time 1 --json ''", "--json: needs a file name");
+    CHECK(access((dir + "/same").c_str(), F_OK) != 0);
+}
+
+TEST(LearnRunCli, a_lockstep_k_outside_one_to_ten_to_the_eighth_is_a_named_error_for_dyna_and_llfqi) {
+    if (!have_program("learn")) return;
+    for (const char* algo : {"dyna", "llfqi"})
+        for (const char* k : {"0", "-5", "100000001"}) {  // -5 was taken as "not given" and calibrated
+            const auto r = run_program("learn", std::string("run --task pendulum --runs 1 --max-time 1 --algo ") + algo +
+                                                    " --lockstep " + k + " --csv " + dir + "/k.csv");
+            CHECK_EQUAL_TEXT(2, r.status, r.out.c_str());
+            CHECK_TEXT(r.out.find("--lockstep") != std::string::npos, r.out.c_str());
+        }
+    CHECK(access((dir + "/k.csv").c_str(), F_OK) != 0);
+}
+
+TEST(LearnRunCli, a_calibration_on_fewer_than_100_transitions_or_longer_than_ten_minutes_is_refused) {
+    if (!have_program("learn")) return;
+    // A 0-transition model once calibrated to K = 2.3e6 and then ran for ever.
+    check_named_error("run --task pendulum --algo dyna --runs 1 --max-time 1 --calibrate-size 0", "--calibrate-size");
+    check_named_error("run --task pendulum --algo dyna --runs 1 --max-time 1 --calibrate-size 200 --model-capacity 150",
+                      "--calibrate-size must not exceed --model-capacity");
+    check_named_error("run --task pendulum --algo dyna --runs 1 --max-time 1 --calibrate-seconds 601",
+                      "--calibrate-seconds must be in (0, 600]");
+    check_named_error("run --task pendulum --algo llfqi --runs 1 --max-time 1 --llfqi-calibrate-size 99",
+                      "--llfqi-calibrate-size");
+}
+
+TEST(LearnRunCli, planners_pinned_to_a_cpu_this_process_cannot_use_are_refused_before_any_run) {
+    if (!have_program("learn")) return;
+    const std::string json = dir + "/cpus.json";
+    std::ofstream(json) << "[earlier]\n";
+    const long cpus = sysconf(_SC_NPROCESSORS_CONF);
+    for (const std::string& bad : {std::to_string(cpus), std::string("0,4096"), std::string("-1")}) {
+        const auto r = run_program("learn", "run --task pendulum --algo dyna --lockstep 10 --runs 1 --max-time 1 --cpus " +
+                                                bad + " --json " + json);
+        CHECK_EQUAL_TEXT(2, r.status, r.out.c_str());
+        CHECK_TEXT(r.out.find("--cpus") != std::string::npos, r.out.c_str());
+    }
+    STRCMP_EQUAL("[earlier]\n", file_text(json).c_str());  // a failed run once replaced it with "runs": 0
+}
+
+TEST(LearnRunCli, a_budget_past_ten_million_simulated_seconds_is_a_named_error_in_run_and_hashstats) {
+    if (!have_program("learn")) return;
+    check_named_error("run --task pendulum --runs 1 --max-time 1e300", "--max-time must be in (0, 10000000]");
+    check_named_error("hashstats --task pendulum --max-time 1.1e7", "--max-time must be in (0, 1e+07]");
+}
+
+TEST(LearnRunCli, bench_planning_checks_its_output_and_its_counts_before_measuring) {
+    if (!have_program("learn")) return;
+    check_named_error("bench-planning --task pendulum --json " + dir, ("--json '" + dir + "': is a folder").c_str());
+    check_named_error("bench-planning --task pendulum --leaf-size 0", "--leaf-size: must be >= 1 (got 0)");
+    check_named_error("bench-planning --task pendulum --steps -1", "--steps: must be >= 1");  // was ignored
+    check_named_error("bench-planning --task pendulum --knn-eps -1", "--knn-eps must be >= 0");
+}
