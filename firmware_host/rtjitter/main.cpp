@@ -15,6 +15,7 @@
 
 #include "firmware_host/common/cli_numbers.hpp"
 #include "firmware_host/rtjitter/load.hpp"
+#include "firmware_host/rtjitter/outputs.hpp"
 #include "firmware_host/rtjitter/report.hpp"
 #include "rt/alloc_guard.hpp"
 #include "rt/periodic_loop.hpp"
@@ -28,7 +29,7 @@ namespace {
 struct Options {
     int64_t period_us = 1000;
     double duration_s = 10;
-    int cpu = -2;  // -2: the last CPU (the default), -1: not pinned
+    int cpu = -1;  // -1: not pinned; the last CPU when --cpu is not given
     int prio = 80;
     int load = 0;
     std::string histfile, json;
@@ -64,6 +65,21 @@ struct SelfCheck {
     bool finished = false;
 };
 
+// A combination of valid settings that cannot make a run, named ("" if none).
+std::string usage_problem(const Options& o) {
+    if (!o.histfile.empty() && !o.json.empty() && same_file(o.histfile, o.json))
+        return "--histfile " + o.histfile + " and --json " + o.json + " are the same file: one would replace the other";
+    // Otherwise a period longer than the run still sleeps that whole period for its one cycle.
+    if (std::llround(o.duration_s * 1e6) < o.period_us) {
+        char msg[160];
+        std::snprintf(msg, sizeof msg, "--duration-s %g is shorter than one --period-us %lld: the run needs at least one period",
+                      o.duration_s, static_cast<long long>(o.period_us));
+        return msg;
+    }
+    if (o.load_only && o.load < 1) return "--load-only needs --load N with N >= 1: it runs nothing else";
+    return "";
+}
+
 // --load-only: just the busy threads, for the cyclictest side of make bench-jitter.
 int run_load_only(const Options& o) {
     const std::atomic<bool>& stop = rt::install_stop_signals();
@@ -81,17 +97,22 @@ int run_load_only(const Options& o) {
 int main(int argc, char** argv) {
     Options o;
     CLI::App app{"rtjitter: measures the wake-up latency of rtdyna's SCHED_FIFO periodic loop (compare with cyclictest)"};
-    app.add_option("--period-us", o.period_us, "loop period in microseconds")->check(CLI::Range(int64_t{10}, int64_t{10'000'000}));
-    app.add_option("--duration-s", o.duration_s, "how long to run, in seconds")->check(CLI::Range(0.001, 86400.0 * 7));
-    app.add_option("--cpu", o.cpu, "CPU to pin the loop to (default: the last one; -1: not pinned)");
-    app.add_option("--prio", o.prio, "SCHED_FIFO priority of the loop")->check(CLI::Range(1, 99));
+    CLI::Option* period = app.add_option("--period-us", o.period_us, "loop period in microseconds")->check(CLI::Range(int64_t{10}, int64_t{10'000'000}));
+    app.add_option("--duration-s", o.duration_s, "how long to run, in seconds (at least one --period-us)")->check(CLI::Range(0.001, 86400.0 * 7));
+    CLI::Option* cpu = app.add_option("--cpu", o.cpu, "CPU to pin the loop to (default: the last one; -1: not pinned); --load avoids it");
+    CLI::Option* prio = app.add_option("--prio", o.prio, "SCHED_FIFO priority of the loop")->check(CLI::Range(1, 99));
     app.add_option("--load", o.load, "busy threads to run on the other CPUs meanwhile")->check(CLI::Range(0, 256));
-    app.add_option("--histfile", o.histfile, "write the latency histogram here (cyclictest --histfile format)");
-    app.add_option("--json", o.json, "write the figures here as one JSON object");
-    app.add_flag("--best-effort", o.best_effort, "run without SCHED_FIFO/mlockall if they are not allowed (figures marked)");
-    app.add_option("--hist-bound-us", o.hist_bound_us, "histogram range in microseconds (1 us buckets)")
+    // Checked at parse time, so that a path that cannot take the results costs no measurement.
+    const CLI::Validator writable(output_path_error, "FILE");
+    CLI::Option* histfile = app.add_option("--histfile", o.histfile, "write the latency histogram here (cyclictest --histfile format)")
+                                ->check(writable);
+    CLI::Option* json = app.add_option("--json", o.json, "write the figures here as one JSON object")->check(writable);
+    CLI::Option* best_effort = app.add_flag("--best-effort", o.best_effort, "run without SCHED_FIFO/mlockall if they are not allowed (figures marked)");
+    CLI::Option* hist_bound = app.add_option("--hist-bound-us", o.hist_bound_us, "histogram range in microseconds (1 us buckets)")
         ->check(CLI::Range(int64_t{10}, int64_t{1'000'000}));
-    app.add_flag("--load-only", o.load_only, "only run the --load threads for --duration-s (a load generator)");
+    // The measurement's own settings would be silently ignored by the load generator.
+    app.add_flag("--load-only", o.load_only, "only run the --load threads (N >= 1) for --duration-s (a load generator)")
+        ->excludes(period)->excludes(prio)->excludes(histfile)->excludes(json)->excludes(best_effort)->excludes(hist_bound);
     app.add_flag("-q,--quiet", o.quiet, "print only the table");
     try {
         rtdyna::fw::refuse_malformed_numbers(app);
@@ -102,7 +123,11 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "rtjitter: %s\n", e.what());
         return 2;
     }
-    if (o.cpu == -2) o.cpu = last_cpu();
+    if (cpu->count() == 0) o.cpu = last_cpu();
+    if (const std::string problem = usage_problem(o); !problem.empty()) {
+        std::fprintf(stderr, "rtjitter: %s\n", problem.c_str());
+        return 2;
+    }
     if (o.cpu != -1 && !cpu_allowed(o.cpu)) {
         std::fprintf(stderr, "rtjitter: --cpu %d: %s\n", o.cpu, rt::rt_error_message(rt::RtError::invalid_cpu));
         return 2;
@@ -127,8 +152,7 @@ int main(int argc, char** argv) {
     cfg.best_effort = o.best_effort;
     cfg.histogram_bound_us = static_cast<std::size_t>(o.hist_bound_us);
     cfg.thread_name = "rtjitter";
-    const uint64_t cycles = static_cast<uint64_t>(std::llround(o.duration_s * 1e6 / static_cast<double>(o.period_us)));
-    cfg.max_cycles = cycles ? cycles : 1;
+    cfg.max_cycles = static_cast<uint64_t>(std::llround(o.duration_s * 1e6 / static_cast<double>(o.period_us)));
     rt::PeriodicLoop loop(cfg);
 
     std::unique_ptr<BusyLoad> load;
@@ -198,7 +222,8 @@ int main(int argc, char** argv) {
     if (!o.json.empty()) {
         std::FILE* jf = std::fopen(o.json.c_str(), "w");
         const std::string js = to_json(f, o.period_us, o.cpu, o.prio, o.load, o.duration_s);
-        if (!jf || std::fputs(js.c_str(), jf) < 0 || std::fclose(jf) != 0) {
+        const bool written = jf && std::fputs(js.c_str(), jf) >= 0;
+        if (!jf || std::fclose(jf) != 0 || !written) {  // closed even when fputs failed
             std::fprintf(stderr, "rtjitter: cannot write --json %s\n", o.json.c_str());
             rc = 1;
         }

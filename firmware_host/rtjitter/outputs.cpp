@@ -1,0 +1,37 @@
+#include "firmware_host/rtjitter/outputs.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+
+namespace rtdyna::fw::rtjitter {
+
+namespace fs = std::filesystem;
+
+std::string output_path_error(const std::string& path) {
+    if (path.empty()) return "an empty path names no file";
+    struct stat st{};
+    if (::stat(path.c_str(), &st) == 0) {
+        if (S_ISDIR(st.st_mode)) return path + ": " + std::strerror(EISDIR);
+        return ::access(path.c_str(), W_OK) == 0 ? "" : path + ": " + std::strerror(errno);
+    }
+    if (errno != ENOENT) return path + ": " + std::strerror(errno);  // e.g. a file used as a directory
+    const fs::path parent = fs::path(path).parent_path();
+    const std::string dir = parent.empty() ? "." : parent.string();
+    if (::access(dir.c_str(), W_OK | X_OK) != 0) return path + ": directory " + dir + ": " + std::strerror(errno);
+    return "";
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+    std::error_code ea, eb;
+    if (fs::equivalent(a, b, ea)) return true;  // both exist: also catches hard links
+    // Absolute first: a relative path none of whose parts exists yet is not resolved at all.
+    const fs::path ca = fs::weakly_canonical(fs::absolute(a, ea), ea);
+    const fs::path cb = fs::weakly_canonical(fs::absolute(b, eb), eb);
+    return !ea && !eb && ca == cb;
+}
+
+}  // namespace rtdyna::fw::rtjitter
