@@ -4,49 +4,35 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <climits>
-#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 
 namespace rtdyna::fw {
 
-std::string check_output_file(const std::string& flag, const std::string& path) {
-    const std::string what = flag + " '" + path + "': ";
-    if (path.empty()) return flag + ": needs a file name";
-    if (path.back() == '/') return what + "names a folder, not a file";
+namespace fs = std::filesystem;
+
+std::string output_file_problem(const std::string& path) {
+    if (path.empty()) return "needs a file name";
+    const std::string quoted = "'" + path + "'";
     struct stat st {};
     if (stat(path.c_str(), &st) == 0) {
-        if (S_ISDIR(st.st_mode)) return what + "is a folder";
-        if (access(path.c_str(), W_OK) != 0) return what + std::strerror(errno);
-        return "";
+        if (S_ISDIR(st.st_mode)) return quoted + " is a folder";
+        return access(path.c_str(), W_OK) == 0 ? "" : quoted + ": " + std::strerror(errno);
     }
-    if (errno != ENOENT) return what + std::strerror(errno);  // e.g. a part of the path is a file
-    const std::size_t slash = path.rfind('/');
-    const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
-    if (stat(dir.c_str(), &st) != 0) return what + "its folder '" + dir + "': " + std::strerror(errno);
-    if (!S_ISDIR(st.st_mode)) return what + "'" + dir + "' is not a folder";
-    if (access(dir.c_str(), W_OK | X_OK) != 0) return what + "its folder '" + dir + "': " + std::strerror(errno);
+    if (errno != ENOENT) return quoted + ": " + std::strerror(errno);  // e.g. a file used as a folder
+    const fs::path parent = fs::path(path).parent_path();
+    const std::string dir = parent.empty() ? "." : parent.string();
+    if (access(dir.c_str(), W_OK | X_OK) != 0) return quoted + ": its folder '" + dir + "': " + std::strerror(errno);
     return "";
 }
 
-namespace {
-
-// The path with its folder resolved (links, "..", "."), for a file that need not exist yet.
-std::string resolved(const std::string& path) {
-    const std::size_t slash = path.rfind('/');
-    const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
-    char buf[PATH_MAX];
-    if (!realpath(dir.c_str(), buf)) return path;
-    return std::string(buf) + "/" + path.substr(slash == std::string::npos ? 0 : slash + 1);
-}
-
-}  // namespace
-
 bool same_file(const std::string& a, const std::string& b) {
-    struct stat sa {}, sb {};
-    if (stat(a.c_str(), &sa) == 0 && stat(b.c_str(), &sb) == 0)  // hard links too
-        return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-    return a == b || resolved(a) == resolved(b);
+    std::error_code ea, eb;
+    if (fs::equivalent(a, b, ea)) return true;  // both exist: hard links too
+    // Absolute first: a relative path none of whose parts exists yet is not resolved at all.
+    const fs::path ca = fs::weakly_canonical(fs::absolute(a, ea), ea);
+    const fs::path cb = fs::weakly_canonical(fs::absolute(b, eb), eb);
+    return !ea && !eb && ca == cb;
 }
 
 }  // namespace rtdyna::fw

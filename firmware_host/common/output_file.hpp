@@ -6,16 +6,14 @@
 
 namespace rtdyna::fw {
 
-// "" when `path` can be written: a non-empty name, not a folder, in an existing folder we may
-// write, and (if it exists) a file we may write. Else the error, "<flag> '<path>': <why>".
-// Checks only: no file is created or truncated.
-std::string check_output_file(const std::string& flag, const std::string& path);
+// "" when `path` can take a result file: a non-empty name, not a folder, in an existing folder we
+// may write, and (if it exists) a file we may write. Else why not, naming the path ("'/tmp' is a
+// folder"). Creates, opens and truncates nothing. Also a CLI11 check: `->check(output_file_problem)`
+// ("--json: '/tmp' is a folder").
+std::string output_file_problem(const std::string& path);
 
-// For CLI11's Option::check on a file option: an empty name, which would silently write nothing,
-// is refused ("needs a file name").
-inline std::string nonempty_file_name(const std::string& name) { return name.empty() ? "needs a file name" : ""; }
-
-// Whether two paths name one file: the same text, or the same existing file by another name.
+// Whether two paths name one file, also when spelt differently ("./f", "../d/f", a symbolic or a
+// hard link): the second write would silently replace the first.
 bool same_file(const std::string& a, const std::string& b);
 
 }  // namespace rtdyna::fw

@@ -559,7 +559,7 @@ void add_options(CLI::App& run) {
     b->add_option("--knn-search", bench_opts.knn_search,
                   "how each kd-tree finds neighbours: automatic, " + forced_scan + " or walk")
         ->capture_default_str();
-    b->add_option("--json", bench_opts.json, "write the figures as JSON")->check(nonempty_file_name);
+    b->add_option("--json", bench_opts.json, "write the figures as JSON")->check(output_file_problem);
     b->callback([] {
         const int rc = bench_planning_command(bench_opts);
         std::fflush(stdout);

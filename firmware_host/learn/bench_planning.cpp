@@ -17,7 +17,6 @@
 #include <thread>
 #include <vector>
 
-#include "firmware_host/common/output_file.hpp"
 #include "firmware_host/common/task_registry.hpp"
 #include "firmware_host/learn/lwr_options.hpp"
 #include "learner/dyna.hpp"
@@ -229,11 +228,6 @@ int bench_planning_command(const BenchPlanningOptions& o) {
         std::fprintf(stderr, "learn bench-planning: --knn-eps must be >= 0\n");
         return 2;
     }
-    if (!o.json.empty())
-        if (const std::string e = check_output_file("--json", o.json); !e.empty()) {
-            std::fprintf(stderr, "learn bench-planning: %s\n", e.c_str());
-            return 2;
-        }
     DynaConfig cfg;
     if (const std::string e = set_lwr_options(o.knn_distance, o.reward_fit, cfg.lwr, o.knn_search); !e.empty()) {
         std::fprintf(stderr, "learn bench-planning: %s\n", e.c_str());

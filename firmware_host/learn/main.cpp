@@ -64,8 +64,8 @@ int main(int argc, char** argv) {
     run->add_option("--max-time", ro.max_time_s, "simulated learning seconds per run (default: per task)");
     run->add_option("--threshold", ro.threshold, "rise-time threshold (default: per task, docs/RESULTS.md)");
     run->add_option("--csv", ro.csv, "write learning curves: task,algo,run,sim_time_s,test_return")
-        ->check(rtdyna::fw::nonempty_file_name);
-    run->add_option("--json", ro.json, "write the final table as JSON")->check(rtdyna::fw::nonempty_file_name);
+        ->check(rtdyna::fw::output_file_problem);
+    run->add_option("--json", ro.json, "write the final table as JSON")->check(rtdyna::fw::output_file_problem);
     run->add_option("--jobs", ro.jobs, "runs in parallel (one thread each)")->capture_default_str();
     run->add_option("--table-bits", ro.table_bits, "weight table size 2^bits (10..30)")->capture_default_str();
     run->add_option("--alpha", ro.alpha, "override Table I's alpha");
@@ -83,8 +83,7 @@ int main(int argc, char** argv) {
                     "of the same options, other processes too; the first run measures, the others read it (a "
                     "sweep cell's runs share one K). A FILE of other options is refused. Every option but " +
                         per_run_flags() + " must match")
-        ->type_name("FILE")
-        ->check(rtdyna::fw::nonempty_file_name);
+        ->type_name("FILE");
     for (const AlgoInfo* a : all_algos())
         if (a->add_options) a->add_options(*run);
 

@@ -15,7 +15,6 @@
 #include <optional>
 #include <string>
 #include <thread>
-#include <utility>
 #include <vector>
 
 #include "firmware_host/common/output_file.hpp"
@@ -155,11 +154,9 @@ int run_command(const RunOptions& o) {
         tp.threshold = o.threshold ? *o.threshold : ts->rise_threshold;
         plans.push_back(tp);
     }
-    // The files are checked here but opened only once there is something to put in them, so that
-    // a batch whose runs all fail leaves an earlier batch's results as they were.
-    for (const auto& [flag, path] : {std::pair{"--csv", &o.csv}, std::pair{"--json", &o.json}})
-        if (!path->empty())
-            if (const std::string err = check_output_file(flag, *path); !err.empty()) return bad(err);
+    // The files were checked with the flags (output_file_problem) but are opened only once there
+    // is something to put in them, so that a batch whose runs all fail leaves an earlier batch's
+    // results as they were.
     if (!o.csv.empty() && !o.json.empty() && same_file(o.csv, o.json))
         return bad("--csv and --json name the same file '" + o.csv + "'");
     std::FILE* csv = nullptr;

@@ -14,8 +14,8 @@
 #include <string>
 
 #include "firmware_host/common/cli_numbers.hpp"
+#include "firmware_host/common/output_file.hpp"
 #include "firmware_host/rtjitter/load.hpp"
-#include "firmware_host/rtjitter/outputs.hpp"
 #include "firmware_host/rtjitter/report.hpp"
 #include "rt/alloc_guard.hpp"
 #include "rt/periodic_loop.hpp"
@@ -49,12 +49,6 @@ int last_cpu() {
     return last;
 }
 
-bool cpu_allowed(int cpu) {
-    cpu_set_t s;
-    CPU_ZERO(&s);
-    return cpu >= 0 && cpu < CPU_SETSIZE && sched_getaffinity(0, sizeof s, &s) == 0 && CPU_ISSET(cpu, &s);
-}
-
 // What the loop thread measures about itself: allocations and faults between the first cycle and
 // the last. Written by the loop thread, read by main after join().
 struct SelfCheck {
@@ -67,7 +61,7 @@ struct SelfCheck {
 
 // A combination of valid settings that cannot make a run, named ("" if none).
 std::string usage_problem(const Options& o) {
-    if (!o.histfile.empty() && !o.json.empty() && same_file(o.histfile, o.json))
+    if (!o.histfile.empty() && !o.json.empty() && rtdyna::fw::same_file(o.histfile, o.json))
         return "--histfile " + o.histfile + " and --json " + o.json + " are the same file: one would replace the other";
     // Otherwise a period longer than the run still sleeps that whole period for its one cycle.
     if (std::llround(o.duration_s * 1e6) < o.period_us) {
@@ -103,7 +97,7 @@ int main(int argc, char** argv) {
     CLI::Option* prio = app.add_option("--prio", o.prio, "SCHED_FIFO priority of the loop")->check(CLI::Range(1, 99));
     app.add_option("--load", o.load, "busy threads to run on the other CPUs meanwhile")->check(CLI::Range(0, 256));
     // Checked at parse time, so that a path that cannot take the results costs no measurement.
-    const CLI::Validator writable(output_path_error, "FILE");
+    const CLI::Validator writable(rtdyna::fw::output_file_problem, "FILE");
     CLI::Option* histfile = app.add_option("--histfile", o.histfile, "write the latency histogram here (cyclictest --histfile format)")
                                 ->check(writable);
     CLI::Option* json = app.add_option("--json", o.json, "write the figures here as one JSON object")->check(writable);
@@ -128,7 +122,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "rtjitter: %s\n", problem.c_str());
         return 2;
     }
-    if (o.cpu != -1 && !cpu_allowed(o.cpu)) {
+    if (o.cpu != -1 && !rt::cpu_allowed(o.cpu)) {
         std::fprintf(stderr, "rtjitter: --cpu %d: %s\n", o.cpu, rt::rt_error_message(rt::RtError::invalid_cpu));
         return 2;
     }

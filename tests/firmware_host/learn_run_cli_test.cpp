@@ -395,11 +395,11 @@ TEST(LearnRunCli, a_run_refused_for_one_output_path_leaves_the_other_outputs_ear
     std::ofstream(json) << "[earlier]\n";
     auto r = run_program("learn", sarsa_batch(csv, "--runs 1 --json " + dir + "/missing/x.json"));
     CHECK_EQUAL_TEXT(2, r.status, r.out.c_str());
-    CHECK_TEXT(r.out.find("--json '" + dir + "/missing/x.json'") != std::string::npos, r.out.c_str());
+    CHECK_TEXT(r.out.find("--json: '" + dir + "/missing/x.json': its folder") != std::string::npos, r.out.c_str());
     STRCMP_EQUAL("earlier,curves\n", file_text(csv).c_str());  // was cut to its header before
     r = run_program("learn", sarsa_batch(dir, "--runs 1 --json " + json));  // --csv a folder
     CHECK_EQUAL_TEXT(2, r.status, r.out.c_str());
-    CHECK_TEXT(r.out.find("is a folder") != std::string::npos, r.out.c_str());
+    CHECK_TEXT(r.out.find("--csv: '" + dir + "' is a folder") != std::string::npos, r.out.c_str());
     STRCMP_EQUAL("[earlier]\n", file_text(json).c_str());
 }
 
@@ -460,7 +460,7 @@ TEST(LearnRunCli, a_budget_past_ten_million_simulated_seconds_is_a_named_error_i
 
 TEST(LearnRunCli, bench_planning_checks_its_output_and_its_counts_before_measuring) {
     if (!have_program("learn")) return;
-    check_named_error("bench-planning --task pendulum --json " + dir, ("--json '" + dir + "': is a folder").c_str());
+    check_named_error("bench-planning --task pendulum --json " + dir, ("--json: '" + dir + "' is a folder").c_str());
     check_named_error("bench-planning --task pendulum --leaf-size 0", "--leaf-size: must be >= 1 (got 0)");
     check_named_error("bench-planning --task pendulum --steps -1", "--steps: must be >= 1");  // was ignored
     check_named_error("bench-planning --task pendulum --knn-eps -1", "--knn-eps must be >= 0");

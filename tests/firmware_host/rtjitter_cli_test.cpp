@@ -70,10 +70,10 @@ TEST(RtjitterCli, an_output_path_that_cannot_be_written_is_refused_by_flag_and_p
     if (!have_program("rtjitter")) return;
     const std::string kept = kept_file();
     const std::string fresh = dir + "/fresh";
-    check_refused(kRun + "--json " + kept + "/x --histfile " + fresh, "--json: " + kept + "/x: Not a directory");
-    check_refused(kRun + "--histfile " + dir + " --json " + fresh, "--histfile: " + dir + ": Is a directory");
-    check_refused(kRun + "--histfile " + dir + "/no/such --json " + kept, "--histfile: " + dir + "/no/such: directory " + dir + "/no");
-    check_refused(kRun + "--json " + fresh + " --histfile " + kept + "/x", "--histfile: " + kept + "/x");
+    check_refused(kRun + "--json " + kept + "/x --histfile " + fresh, "--json: '" + kept + "/x': Not a directory");
+    check_refused(kRun + "--histfile " + dir + " --json " + fresh, "--histfile: '" + dir + "' is a folder");
+    check_refused(kRun + "--histfile " + dir + "/no/such --json " + kept, "--histfile: '" + dir + "/no/such': its folder '" + dir + "/no'");
+    check_refused(kRun + "--json " + fresh + " --histfile " + kept + "/x", "--histfile: '" + kept + "/x'");
     STRCMP_EQUAL("earlier figures\n", file_text(kept).c_str());
     CHECK(!exists(fresh));
     // A failure that can only show while writing still fails the run.
@@ -101,8 +101,8 @@ TEST(RtjitterCli, the_same_file_for_both_outputs_is_refused_however_it_is_spelt)
 
 TEST(RtjitterCli, an_empty_output_path_is_refused) {
     if (!have_program("rtjitter")) return;
-    check_refused(kRun + "--json ''", "--json: an empty path");
-    check_refused(kRun + "--histfile ''", "--histfile: an empty path");
+    check_refused(kRun + "--json ''", "--json: needs a file name");
+    check_refused(kRun + "--histfile ''", "--histfile: needs a file name");
 }
 
 TEST(RtjitterCli, a_cpu_below_minus_one_is_refused_and_minus_one_still_means_not_pinned) {
