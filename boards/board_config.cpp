@@ -2,6 +2,7 @@
 #include "boards/board_config.hpp"
 
 #include <cmath>
+#include <string>
 
 namespace rtdyna::boards {
 namespace {
@@ -88,6 +89,10 @@ std::string validate(const BoardConfig& c) {
     if (c.protocol == Protocol::Rig && (c.node < 1 || c.node > 127)) return "rig node must be 1..127";
     if (c.state_period_ns <= 0 || c.heartbeat_period_ns <= 0 || c.watchdog_ns <= 0)
         return "periods must be > 0";
+    // One late heartbeat is not a lost board.
+    if (c.heartbeat_timeout_ns < 2 * c.heartbeat_period_ns)
+        return "heartbeat_timeout_ms " + std::to_string(c.heartbeat_timeout_ns / 1'000'000) +
+               " must be at least twice heartbeat_period_ms " + std::to_string(c.heartbeat_period_ns / 1'000'000);
     return "";
 }
 

@@ -58,10 +58,13 @@ bool parse_protocol(const std::string& s, Protocol& out) noexcept;
 
 // Overrides fields of cfg from a TOML file (keys in docs/protocols.md). Returns "" on success,
 // else one line naming the file, key and problem. parse_board_config: the same on the file's text,
-// `path` naming it in errors (fuzzed: boards/fuzz/board_config_toml_fuzz.cpp).
+// `path` naming it in errors (fuzzed: boards/fuzz/board_config_toml_fuzz.cpp). A `protocol` other
+// than cfg's starts over from that protocol's defaults of cfg.board. The file's [virtual] table
+// is checked too (the same rules as load_virtual_config), though not stored in cfg.
 std::string load_board_config(const std::string& path, BoardConfig& cfg);
 std::string parse_board_config(const std::string& text, const std::string& path, BoardConfig& cfg);
-// Checks a config for consistency (dims, scales, nodes); "" when fine, else the problem.
+// Checks a config for consistency (dims, scales, nodes, heartbeat timeout against its period);
+// "" when fine, else the problem.
 std::string validate(const BoardConfig& cfg);
 
 }  // namespace rtdyna::boards

@@ -4,6 +4,7 @@
 
 #include "boards/board_config.hpp"
 #include "boards/toml_text.hpp"
+#include "boards/virtual/virtual_config.hpp"
 
 namespace rtdyna::boards {
 namespace {
@@ -71,26 +72,39 @@ std::string parse_board_config(const std::string& text, const std::string& path,
         return path + ": " + *e;
     if (const toml::node* p = t.get("protocol")) {
         auto s = p->value<std::string>();
-        if (!s || !parse_protocol(*s, cfg.protocol)) return where(path, "protocol") + ": expected rig, odrive or dynamixel";
+        Protocol proto = cfg.protocol;
+        if (!s || !parse_protocol(*s, proto)) return where(path, "protocol") + ": expected rig, odrive or dynamixel";
+        // Scales and node ids mean different things per protocol: the other keys apply over the
+        // defaults of the file's protocol, not over those of the one it replaces.
+        if (proto != cfg.protocol && !default_board_config(cfg.board, proto, cfg))
+            return where(path, "protocol") + ": the " + cfg.board + " board does not speak the " + to_string(proto) + " protocol";
     }
-    // Milliseconds up to 1000 s, so that the nanoseconds fit an int64_t with room to spare.
-    auto ms_key = [&](const char* key, int64_t& out) {
+    // [virtual] is vplant's, but the file is one: both programs refuse the same files.
+    VirtualConfig unused;
+    if (const std::string e = parse_virtual_config(text, path, unused, cfg.state_dim); !e.empty()) return e;
+    // Periods a control loop can run with (docs/protocols.md gives the reasons for each bound);
+    // the bounds also keep the nanoseconds far inside an int64_t.
+    auto ms_key = [&](const char* key, int64_t& out, double lo, double hi) {
         if (!t.get(key)) return true;
         double ms = 0;
         if (!number(t, key, ms, err, path)) return false;
-        if (!(ms > 0 && ms <= 1e6)) {
-            err = where(path, key) + ": must be > 0 and at most 1e6 (ms)";
+        if (!(ms >= lo && ms <= hi)) {
+            char range[96];
+            std::snprintf(range, sizeof range, ": expected %g..%g ms, got %g", lo, hi, ms);
+            err = where(path, key) + range;
             return false;
         }
         out = static_cast<int64_t>(ms * 1e6);
         return true;
     };
     if (!integer(t, "node", cfg.node, 0, 127, err, path)) return err;
-    if (!ms_key("state_period_ms", cfg.state_period_ns) || !ms_key("heartbeat_period_ms", cfg.heartbeat_period_ns) ||
-        !ms_key("watchdog_ms", cfg.watchdog_ns) || !ms_key("heartbeat_timeout_ms", cfg.heartbeat_timeout_ns))
+    if (!ms_key("state_period_ms", cfg.state_period_ns, 0.5, 20) ||
+        !ms_key("heartbeat_period_ms", cfg.heartbeat_period_ns, 10, 1000) ||
+        !ms_key("watchdog_ms", cfg.watchdog_ns, 100, 1000) ||
+        !ms_key("heartbeat_timeout_ms", cfg.heartbeat_timeout_ns, 20, 10'000))
         return err;
-    if (!integer(t, "stale_limit_polls", cfg.stale_limit_polls, 0, 1e6, err, path) ||
-        !integer(t, "serial_timeout_us", cfg.serial_timeout_us, 1, 1e7, err, path) ||
+    if (!integer(t, "stale_limit_polls", cfg.stale_limit_polls, 0, 1000, err, path) ||
+        !integer(t, "serial_timeout_us", cfg.serial_timeout_us, 500, 20'000, err, path) ||
         !array(t, "action_min", cfg.action_min, kMaxActionDim, err, path) ||
         !array(t, "action_max", cfg.action_max, kMaxActionDim, err, path) ||
         !array(t, "action_gain", cfg.action_gain, kMaxActionDim, err, path))

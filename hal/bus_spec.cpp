@@ -11,7 +11,8 @@
 namespace rtdyna::hal {
 namespace {
 
-constexpr const char* kCanForms = "expected loopback, vcan0 / can0 / socketcan:can0[,fd], slcan:/dev/ttyACM0[@115200][,S6]";
+constexpr const char* kCanForms =
+    "expected loopback, vcan0 / can0 / socketcan:can0[,fd], slcan:/dev/ttyACM0[@115200][,S6] or slcan:pty";
 constexpr const char* kSerialForms = "expected serial:/dev/ttyUSB0[@1000000][,rs485] or serial:pty";
 
 Error bad(const std::string& spec, const std::string& why, const char* forms) {
@@ -58,6 +59,14 @@ bool split_baud(const std::string& s, std::string& path, uint32_t& baud, std::st
         return false;
     }
     return true;
+}
+
+// The kernel's reason, with the interface it was about. Any word that is not another bus kind
+// parses as an interface name, so when the kernel has no CAN or no such interface the name is
+// as likely a typo as a missing interface: the accepted forms go with it.
+Error socketcan_open_error(const std::string& name, const Error& e) {
+    const bool maybe_typo = e.code == ErrorCode::NoCanSupport || e.code == ErrorCode::NoSuchInterface;
+    return {e.code, "cannot open SocketCAN interface '" + name + "': " + e.message + (maybe_typo ? std::string("; ") + kCanForms : "")};
 }
 
 }  // namespace
@@ -121,6 +130,10 @@ Error parse_serial_spec(const std::string& spec, SerialSpec& out) {
 Result<CanBus> open_can(const std::string& spec, LoopbackBus* loopback, OpenInfo* info) {
     CanSpec s;
     if (Error e = parse_can_spec(spec, s); e.code != ErrorCode::None) return e;
+    return open_can(s, loopback, info);
+}
+
+Result<CanBus> open_can(const CanSpec& s, LoopbackBus* loopback, OpenInfo* info) {
     OpenInfo local;
     OpenInfo& inf = info != nullptr ? *info : local;
     switch (s.kind) {
@@ -136,7 +149,7 @@ Result<CanBus> open_can(const std::string& spec, LoopbackBus* loopback, OpenInfo
             SocketCanConfig c;
             c.fd = s.fd;
             auto bus = SocketCanBus::open(s.device, c);
-            if (!bus) return bus.error();
+            if (!bus) return socketcan_open_error(s.device, bus.error());
             inf.description = "SocketCAN " + s.device + (s.fd ? " (CAN FD)" : "");
             return std::unique_ptr<CanBus>(bus.release());
         }
@@ -169,7 +182,7 @@ Result<CanBus> open_can(const std::string& spec, LoopbackBus* loopback, OpenInfo
             return std::unique_ptr<CanBus>(bus.release());
         }
     }
-    return {ErrorCode::BadSpec, "bad bus spec '" + spec + "'"};
+    return {ErrorCode::BadSpec, "bad bus spec: unknown kind"};
 }
 
 Result<SerialPort> open_serial(const std::string& spec) {

@@ -56,8 +56,12 @@ struct OpenInfo {
     std::string pty_slave_path;  // set for the "pty" devices
 };
 
-// loopback may be null unless the spec is "loopback" (ErrorCode::NeedsLoopback then).
+// loopback may be null unless the spec is "loopback" (ErrorCode::NeedsLoopback then). An
+// interface that cannot be opened is named in the error, with the accepted forms when the name
+// may be a typo (no CAN in the kernel, no such interface). The CanSpec form opens a parsed spec
+// (a caller that sets a field the user did not write, as vplant's SLCAN adapter role).
 Result<CanBus> open_can(const std::string& spec, LoopbackBus* loopback = nullptr, OpenInfo* info = nullptr);
+Result<CanBus> open_can(const CanSpec& spec, LoopbackBus* loopback = nullptr, OpenInfo* info = nullptr);
 Result<SerialPort> open_serial(const std::string& spec);
 // Like open_serial, and also "serial:pty".
 Result<ByteStream> open_stream(const std::string& spec, OpenInfo* info = nullptr);

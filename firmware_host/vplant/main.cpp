@@ -50,6 +50,23 @@ struct Options {
     double status_every = 1.0;
 };
 
+// A lower bound alone. CLI11's NonNegativeNumber and PositiveNumber are ranges up to DBL_MAX,
+// and their message printed it in 310 digits.
+CLI::Validator at_least(double lo, bool or_equal) {
+    char rule[32];
+    std::snprintf(rule, sizeof rule, "%s %g", or_equal ? ">=" : ">", lo);
+    const std::string r = rule;
+    return CLI::Validator(
+        [lo, or_equal, r](std::string& s) -> std::string {
+            double v = 0;
+            if (!CLI::detail::lexical_cast(s, v)) return "not a number: " + s;
+            return (or_equal ? v >= lo : v > lo) ? "" : "must be " + r + ": " + s;
+        },
+        r);
+}
+const CLI::Validator kNonNegative = at_least(0, true);
+const CLI::Validator kPositive = at_least(0, false);
+
 int64_t mono_ns() {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -80,23 +97,28 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"rig", "odrive", "dynamixel"}));
     app.add_option("--config", o.config, "board TOML file (docs/protocols.md)")->check(CLI::ExistingFile);
     app.add_option("--node", o.node, "rig protocol node id (1..127)")->check(CLI::Range(1, 127));
-    app.add_option("--encoder-cpr", o.encoder_cpr, "quantise angles to this many counts per turn (0: off)")->check(CLI::NonNegativeNumber);
-    app.add_option("--linear-counts", o.linear_counts, "quantise cart positions to counts per m (0: off)")->check(CLI::NonNegativeNumber);
-    app.add_option("--pos-noise", o.pos_noise, "position noise std dev (rad or m)")->check(CLI::NonNegativeNumber);
-    app.add_option("--vel-noise", o.vel_noise, "velocity noise std dev (rad/s or m/s)")->check(CLI::NonNegativeNumber);
-    app.add_option("--delay-ms", o.delay_ms, "transport delay of measurements (ms, <= 255 ticks)")->check(CLI::Range(0.0, 255.0));
-    app.add_option("--tick-us", o.tick_us, "internal plant step (us)")->check(CLI::Range(50.0, 100000.0));
+    app.add_option("--encoder-cpr", o.encoder_cpr, "quantise angles to this many counts per turn (0: off)")->check(kNonNegative);
+    app.add_option("--linear-counts", o.linear_counts, "quantise cart positions to counts per m (0: off)")->check(kNonNegative);
+    app.add_option("--pos-noise", o.pos_noise, "position noise std dev (rad or m)")->check(kNonNegative);
+    app.add_option("--vel-noise", o.vel_noise, "velocity noise std dev (rad/s or m/s)")->check(kNonNegative);
+    app.add_option("--delay-ms", o.delay_ms, "transport delay of measurements (ms, whole ticks, <= 255 ticks)")
+        ->check(CLI::Range(0.0, boards::kMaxDelayMs));
+    app.add_option("--tick-us", o.tick_us, "internal plant step (us)")->check(CLI::Range(boards::kMinTickUs, boards::kMaxTickUs));
     app.add_option("--seed", o.seed, "noise / fault seed");
     app.add_option("--initial", o.initial, "start state, task order (default: the task's start distribution)")->delimiter(',');
     app.add_option("--drop", o.drop, "fraction of transmitted frames / packets lost")->check(CLI::Range(0.0, 1.0));
     app.add_option("--corrupt", o.corrupt, "fraction of transmitted frames / packets corrupted")->check(CLI::Range(0.0, 1.0));
-    app.add_option("--stall-at", o.stall_at, "stop answering at this time (s)")->check(CLI::NonNegativeNumber);
-    app.add_option("--stall-for", o.stall_for, "... for this long (s)")->check(CLI::NonNegativeNumber);
-    app.add_option("--bus-off-at", o.bus_off_at, "go bus-off at this time (s, CAN boards)")->check(CLI::NonNegativeNumber);
-    app.add_option("--bus-off-ms", o.bus_off_ms, "... for this long (ms)")->check(CLI::PositiveNumber);
-    app.add_option("--reboot-at", o.reboot_at, "power-cycle the board at this time (s)")->check(CLI::NonNegativeNumber);
-    app.add_option("--duration", o.duration, "run this long (s); 0: until SIGINT/SIGTERM (loopback: 2 s)")->check(CLI::NonNegativeNumber);
-    app.add_option("--status-every", o.status_every, "status line period (s); 0: none")->check(CLI::NonNegativeNumber);
+    auto* stall_at = app.add_option("--stall-at", o.stall_at, "stop answering at this time (s)")->check(kNonNegative);
+    app.add_option("--stall-for", o.stall_for, "... for this long (s)")->check(kNonNegative)->needs(stall_at);
+    auto* bus_off_at = app.add_option("--bus-off-at", o.bus_off_at, "go bus-off at this time (s, CAN boards)")->check(kNonNegative);
+    // At most 1000 s: the board keeps the end of the bus-off in int64 nanoseconds.
+    app.add_option("--bus-off-ms", o.bus_off_ms, "... for this long (ms, at most 1e6)")
+        ->check(kPositive)
+        ->check(CLI::Range(0.0, 1e6))
+        ->needs(bus_off_at);
+    app.add_option("--reboot-at", o.reboot_at, "power-cycle the board at this time (s)")->check(kNonNegative);
+    app.add_option("--duration", o.duration, "run this long (s); 0: until SIGINT/SIGTERM (loopback: 2 s)")->check(kNonNegative);
+    app.add_option("--status-every", o.status_every, "status line period (s); 0: none")->check(kNonNegative);
     try {
         rtdyna::fw::refuse_malformed_numbers(app);
         app.parse(argc, argv);
@@ -116,13 +138,29 @@ int main(int argc, char** argv) {
         return 2;
     }
     boards::VirtualConfig vc;
+    bool initial_from_file = false;
     if (!o.config.empty()) {
         std::string err = boards::load_board_config(o.config, cfg);
-        if (err.empty()) err = boards::load_virtual_config(o.config, vc);
+        if (err.empty()) err = boards::load_virtual_config(o.config, vc, cfg.state_dim, &initial_from_file);
         if (!err.empty()) {
             std::fprintf(stderr, "vplant: %s\n", err.c_str());
             return 2;
         }
+        if (!o.protocol.empty() && cfg.protocol != proto) {
+            std::fprintf(stderr, "vplant: --protocol %s contradicts protocol = \"%s\" in %s\n", o.protocol.c_str(),
+                         boards::to_string(cfg.protocol), o.config.c_str());
+            return 2;
+        }
+        proto = cfg.protocol;
+    }
+    if (o.node >= 0 && proto != boards::Protocol::Rig) {
+        std::fprintf(stderr, "vplant: --node is the rig protocol's node id; the %s protocol has none (a board TOML file sets its ids)\n",
+                     boards::to_string(proto));
+        return 2;
+    }
+    if (o.bus_off_at >= 0 && proto == boards::Protocol::Dynamixel) {
+        std::fprintf(stderr, "vplant: --bus-off-at is a CAN fault; the dynamixel protocol runs on a serial line\n");
+        return 2;
     }
     if (o.node >= 0) cfg.node = static_cast<uint8_t>(o.node);
     if (app.count("--encoder-cpr")) vc.encoder_cpr = o.encoder_cpr;
@@ -132,6 +170,12 @@ int main(int argc, char** argv) {
     if (app.count("--delay-ms")) vc.delay_ns = static_cast<int64_t>(o.delay_ms * 1e6);
     if (app.count("--tick-us")) vc.tick_ns = static_cast<int64_t>(o.tick_us * 1e3);
     if (app.count("--seed")) vc.seed = o.seed;
+    // The delay counts in ticks of the board: the [virtual] table's rule, on the values the
+    // board gets (the flags over the file's).
+    if (const std::string why = boards::delay_problem(vc.delay_ns, vc.tick_ns); !why.empty()) {
+        std::fprintf(stderr, "vplant: --delay-ms / --tick-us: %s\n", why.c_str());
+        return 2;
+    }
     const fw::TaskEntry* task = fw::find_task(o.board);
     if (!task) {
         std::fprintf(stderr, "vplant: no task named %s\n", o.board.c_str());
@@ -143,7 +187,7 @@ int main(int argc, char** argv) {
             return 2;
         }
         for (int i = 0; i < cfg.state_dim; ++i) vc.initial[i] = o.initial[i];
-    } else if (!app.count("--config") || vc.initial[0] == 0.0) {
+    } else if (!initial_from_file) {
         rt::Rng rng(vc.seed);
         const boards::TaskState s0 = task->task->start(rng);
         for (int i = 0; i < cfg.state_dim; ++i) vc.initial[i] = s0[i];
@@ -153,9 +197,16 @@ int main(int argc, char** argv) {
         return 2;
     }
 
-    // The medium.
-    const bool loopback = o.bus == "loopback" || o.bus.rfind("loopback:", 0) == 0;
+    // The medium. A --bus that does not parse, or that does not open, is a usage error.
     const bool serial = o.bus.rfind("serial:", 0) == 0;
+    hal::CanSpec can_spec;
+    hal::SerialSpec serial_spec;
+    if (const hal::Error e = serial ? hal::parse_serial_spec(o.bus, serial_spec) : hal::parse_can_spec(o.bus, can_spec);
+        e.code != hal::ErrorCode::None) {
+        std::fprintf(stderr, "vplant: --bus: %s\n", e.message.c_str());
+        return 2;
+    }
+    const bool loopback = !serial && can_spec.kind == hal::CanSpec::Kind::Loopback;
     if (serial != (proto == boards::Protocol::Dynamixel) && !loopback) {
         std::fprintf(stderr, "vplant: the %s protocol does not run on %s (%s)\n", boards::to_string(proto), o.bus.c_str(),
                      serial ? "use a CAN bus: vcan0, slcan:..." : "use serial:/dev/... or serial:pty");
@@ -184,19 +235,18 @@ int main(int argc, char** argv) {
     } else if (serial) {
         auto s = hal::open_stream(o.bus, &info);
         if (!s.ok()) {
-            std::fprintf(stderr, "vplant: %s\n", s.message().c_str());
-            return 1;
+            std::fprintf(stderr, "vplant: --bus: %s\n", s.message().c_str());
+            return 2;
         }
         line = s.release();
         attach_err = board.attach_stream(*line);
     } else {
-        std::string spec = o.bus;
         // On a serial line vplant is the SLCAN adapter (the controller is the host).
-        if (spec.rfind("slcan:", 0) == 0 && spec.find("adapter") == std::string::npos) spec += ",adapter";
-        auto c = hal::open_can(spec, nullptr, &info);
+        if (can_spec.kind == hal::CanSpec::Kind::Slcan) can_spec.adapter = true;
+        auto c = hal::open_can(can_spec, nullptr, &info);
         if (!c.ok()) {
-            std::fprintf(stderr, "vplant: %s\n", c.message().c_str());
-            return 1;
+            std::fprintf(stderr, "vplant: --bus: %s\n", c.message().c_str());
+            return 2;
         }
         can = c.release();
         attach_err = board.attach_can(*can);

@@ -160,3 +160,65 @@ TEST(VplantConfig, an_unknown_key_is_refused_by_name_so_a_typo_never_keeps_a_def
     const std::string err = parse_virtual_config("[virtual]\ntick_ms = 1\n", "v.toml", vc);
     CHECK_TEXT(err.rfind("v.toml", 0) == 0 && err.find("virtual.tick_ms") != std::string::npos, err.c_str());
 }
+
+TEST(VplantConfig, the_board_loader_of_both_programs_refuses_a_virtual_table_vplant_refuses) {
+    // rtdyna reads the file with parse_board_config only: it accepted all three.
+    for (const char* table : {"tick_us = 10", "delay_ms = 1000", "seed = -1", "initial = [1.0, 0.0, 0.0]"}) {
+        BoardConfig cfg;
+        CHECK(default_board_config("pendulum", Protocol::Rig, cfg));
+        const std::string text = std::string("[virtual]\n") + table + "\n";
+        const std::string key = std::string("virtual.") + std::string(table).substr(0, std::string(table).find(' '));
+        const std::string err = parse_board_config(text, "b.toml", cfg);
+        CHECK_TEXT(err.rfind("b.toml", 0) == 0 && err.find(key) != std::string::npos, (text + " -> " + err).c_str());
+    }
+}
+
+TEST(VplantConfig, timing_outside_its_documented_bounds_is_refused_by_key) {
+    const struct {
+        const char* text;
+        const char* key;
+    } cases[] = {
+        {"state_period_ms = 1e6\n", "state_period_ms"},  // ran with 0 episodes and exit 0
+        {"state_period_ms = 0.01\n", "state_period_ms"},
+        {"state_period_ms = 21\n", "state_period_ms"},
+        {"heartbeat_period_ms = 5\n", "heartbeat_period_ms"},
+        {"heartbeat_period_ms = 2000\nheartbeat_timeout_ms = 5000\n", "heartbeat_period_ms"},
+        {"watchdog_ms = 10\n", "watchdog_ms"},
+        {"watchdog_ms = 1e5\n", "watchdog_ms"},
+        {"heartbeat_timeout_ms = 1e6\n", "heartbeat_timeout_ms"},
+        {"heartbeat_timeout_ms = 150\n", "heartbeat_timeout_ms"},  // below twice the 100 ms period
+        {"stale_limit_polls = 1e6\n", "stale_limit_polls"},
+        {"serial_timeout_us = 1e7\n", "serial_timeout_us"},
+        {"serial_timeout_us = 1\n", "serial_timeout_us"},
+    };
+    for (const auto& c : cases) {
+        BoardConfig cfg;
+        CHECK(default_board_config("pendulum", Protocol::Rig, cfg));
+        const std::string err = parse_board_config(c.text, "b.toml", cfg);
+        CHECK_TEXT(err.rfind("b.toml", 0) == 0 && err.find(c.key) != std::string::npos, (c.text + (" -> " + err)).c_str());
+    }
+    BoardConfig cfg;
+    CHECK(default_board_config("pendulum", Protocol::Rig, cfg));
+    CHECK_EQUAL(std::string(""), parse_board_config("state_period_ms = 20\nwatchdog_ms = 100\nheartbeat_period_ms = 10\n"
+                                                    "heartbeat_timeout_ms = 20\nserial_timeout_us = 20000\n",
+                                                    "b.toml", cfg));
+    CHECK_EQUAL(20'000'000, cfg.state_period_ns);
+}
+
+TEST(VplantConfig, a_protocol_in_the_file_starts_from_that_protocols_defaults_of_the_board) {
+    BoardConfig cfg;
+    CHECK(default_board_config("pendulum", Protocol::Rig, cfg));
+    CHECK_EQUAL(std::string(""), parse_board_config("protocol = \"odrive\"\n", "b.toml", cfg));
+    CHECK(cfg.protocol == Protocol::Odrive);
+    DOUBLES_EQUAL(6.283185307179586, cfg.axis[0].scale, 1e-12);  // units per turn, not 651.9 counts per rad
+    CHECK(default_board_config("pendulum", Protocol::Rig, cfg));
+    const std::string err = parse_board_config("protocol = \"dynamixel\"\n", "b.toml", cfg);
+    CHECK_TEXT(err.find("b.toml: protocol") == 0 && err.find("pendulum") != std::string::npos, err.c_str());
+}
+
+TEST(VplantConfig, the_delay_rule_counts_whole_ticks_of_the_board) {
+    CHECK_EQUAL(std::string(""), delay_problem(255'000'000, 1'000'000));
+    CHECK_EQUAL(std::string(""), delay_problem(12'799'999, 50'000));  // 255.99 ticks: 255 held
+    const std::string why = delay_problem(100'000'000, 50'000);
+    CHECK_TEXT(why.find("2000 ticks") != std::string::npos && why.find("255") != std::string::npos, why.c_str());
+}

@@ -91,12 +91,23 @@ TEST(BusSpec, socketcan_specs_give_the_kernels_one_line_error_or_a_bus) {
     if (!SocketCanBus::kernel_has_can(&reason)) {
         auto bus = open_can("vcan0");
         CHECK(bus.code() == ErrorCode::NoCanSupport);
-        CHECK(bus.message().rfind("no CAN support in this kernel (socket(AF_CAN): ", 0) == 0);
+        CHECK(bus.message().rfind("cannot open SocketCAN interface 'vcan0': no CAN support in this kernel (socket(AF_CAN): ", 0) == 0);
     } else if (env != nullptr && *env != '\0') {
         OpenInfo info;
         auto bus = open_can(env, nullptr, &info);
         CHECK_TEXT(bus.ok(), bus.message().c_str());
         CHECK(info.description.find(env) != std::string::npos);
+    }
+}
+
+TEST(BusSpec, a_name_that_opens_no_interface_is_named_with_the_accepted_forms) {
+    // Any word parses as an interface name: a typo met the kernel's reason alone.
+    auto bus = open_can("nope");
+    CHECK(!bus.ok());
+    if (bus.code() == ErrorCode::NoCanSupport || bus.code() == ErrorCode::NoSuchInterface) {
+        CHECK_TEXT(bus.message().find("'nope'") != std::string::npos, bus.message().c_str());
+        CHECK_TEXT(bus.message().find("expected loopback") != std::string::npos, bus.message().c_str());
+        CHECK_TEXT(bus.message().find('\n') == std::string::npos, bus.message().c_str());
     }
 }
 
