@@ -3,6 +3,8 @@
 # GNU parallel; `make reproduce` calls this. Resumable: every run writes its own result file
 # (DIR/<row>/<task>/seed-S.json, by rename when it has finished), and the plan lists only runs
 # without one, so re-running continues where a killed sweep stopped (losing the runs in flight).
+# A result file damaged afterwards (a copy between hosts cut short) is named by `learn report` and
+# not counted as a run; remove its .json and .csv for the next run of this script to redo it.
 #
 #   LEARN=build/bin/learn DIR=results/table2 RUNS=25 JOBS=2 toolchain/reproduce.sh [plan args...]
 #

@@ -9,13 +9,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
-#include <optional>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -30,9 +31,10 @@ namespace {
 
 struct PlanOpts {
     PlanConfig cfg;
-    std::string rows, tasks, fig6_k;
+    // Not given: all rows, the four tasks, the task's budgets, PlanConfig's K, this binary. Given
+    // empty is an error, not that default (see split).
+    std::optional<std::string> rows, tasks, max_time, fig6_k, bin;
     std::string twolink_reward = "grl";
-    std::string max_time;
     std::string calibrate = "lockstep-run";
     bool all = false, progress = false, count = false;
     int jobs = 1;
@@ -42,21 +44,25 @@ struct ReportOpts {
     std::string dir;
     std::string md = "docs/RESULTS.md";
     std::string figures = "docs/figures";
-    std::string note, command, notes_file;
+    std::string note, command;
+    std::optional<std::string> notes_file;
     std::optional<double> elapsed;
-    int cores = 0;
+    std::optional<int> cores;  // default: this machine's
     bool no_md = false;
 } ro;
 
 CLI::App* g_app = nullptr;
 
-std::vector<std::string> split(const std::string& s) {
-    std::vector<std::string> out;
+// The items of a comma-separated flag value, "" on success. An empty value or item is an error,
+// not "all" or "default": `--rows "$ROWS"` with ROWS unset must not plan the whole sweep.
+std::string split(const char* flag, const std::string& s, std::vector<std::string>& out) {
+    if (s.empty() || s.front() == ',' || s.back() == ',' || s.find(",,") != std::string::npos)
+        return std::string(flag) + " needs comma-separated items, none empty (got '" + s + "')";
+    out.clear();
     std::string cur;
     std::istringstream in(s);
-    while (std::getline(in, cur, ','))
-        if (!cur.empty()) out.push_back(cur);
-    return out;
+    while (std::getline(in, cur, ',')) out.push_back(cur);
+    return {};
 }
 
 std::string self_exe() {
@@ -80,46 +86,90 @@ std::string duration(double s) {
     return b;
 }
 
+// --max-time's items into c: SECONDS for every row, ROW=SECONDS or ROW=default (NAN: the task's
+// budget), each at most once (a second one would silently win).
+std::string parse_max_time(const std::string& text, PlanConfig& c) {
+    std::vector<std::string> items;
+    if (std::string e = split("--max-time", text, items); !e.empty()) return e;
+    for (const std::string& item : items) {
+        const std::size_t eq = item.find('=');
+        const std::string row = eq == std::string::npos ? std::string() : item.substr(0, eq);
+        const std::string v = eq == std::string::npos ? item : item.substr(eq + 1);
+        if (eq == std::string::npos ? c.max_time_s.has_value() : c.max_time_by_row.count(row) > 0)
+            return "--max-time gives " + (eq == std::string::npos ? std::string("SECONDS") : "row '" + row + "'") +
+                   " twice";
+        if (eq != std::string::npos && v == "default") {
+            c.max_time_by_row[row] = NAN;
+            continue;
+        }
+        char* e = nullptr;
+        const double x = std::strtod(v.c_str(), &e);
+        if (v.empty() || *e != 0 || !(x > 0) || !std::isfinite(x))
+            return "--max-time item '" + item + "' is not SECONDS or ROW=SECONDS with SECONDS > 0";
+        if (eq == std::string::npos) c.max_time_s = x;
+        else c.max_time_by_row[row] = x;
+    }
+    return {};
+}
+
+// --fig6-k's K values: each a row of its own (fig6-lwr-K<k>), so >= 1 (a log axis; --rows knows
+// no K0) and each once (twice would print every run of the row twice, into the same files).
+std::string parse_fig6_k(const std::string& text, std::vector<long>& k) {
+    std::string err;
+    if (!parse_ints(text, k, err)) return "--fig6-k: " + err;
+    for (std::size_t i = 0; i < k.size(); ++i) {
+        if (k[i] < 1) return "--fig6-k values must be >= 1 (got " + std::to_string(k[i]) + ")";
+        if (std::find(k.begin(), k.begin() + static_cast<long>(i), k[i]) != k.begin() + static_cast<long>(i))
+            return "--fig6-k lists K " + std::to_string(k[i]) + " twice";
+    }
+    return {};
+}
+
+// A path the plan's lines use: one line per run, so no newline in it; not empty (an empty --dir
+// put every run under /).
+std::string check_line_path(const char* flag, const std::string& path) {
+    if (path.empty()) return std::string(flag) + " is empty";
+    if (path.find('\n') != std::string::npos)
+        return std::string(flag) + " contains a newline (the plan is one line per run)";
+    return {};
+}
+
 int plan_command() {
     PlanConfig& c = po.cfg;
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (std::string e = check_line_path("--dir", c.dir); !e.empty()) return fail("plan", e);
+    if (fs::exists(c.dir, ec) && !fs::is_directory(c.dir, ec))
+        return fail("plan", "--dir '" + c.dir + "' is not a folder");
+    if (po.bin) {
+        if (std::string e = check_line_path("--bin", *po.bin); !e.empty()) return fail("plan", e);
+        c.bin = *po.bin;
+    } else {
+        c.bin = self_exe();
+    }
     if (c.runs < 1) return fail("plan", "--runs must be >= 1");
+    if (c.fig6_runs && *c.fig6_runs < 1)
+        return fail("plan", "--fig6-runs must be >= 1 (got " + std::to_string(*c.fig6_runs) + ")");
     if (c.threads < 1) return fail("plan", "--threads must be >= 1");
     if (po.jobs < 1) return fail("plan", "--jobs must be >= 1");
     using Cal = PlanConfig::Calibration;
     constexpr Choice<Cal> kCalibrations[] = {{"lockstep-run", Cal::lockstep_run}, {"random-model", Cal::random_model}};
     if (std::string e = choose("--calibrate", po.calibrate, kCalibrations, c.calibrate); !e.empty())
         return fail("plan", e + "; realtime-run needs the machine to itself, not a sweep's other jobs");
-    for (const std::string& item : split(po.max_time)) {
-        const std::size_t eq = item.find('=');
-        const std::string v = eq == std::string::npos ? item : item.substr(eq + 1);
-        if (eq != std::string::npos && v == "default") {  // this row: the task's own budget
-            c.max_time_by_row[item.substr(0, eq)] = NAN;
-            continue;
-        }
-        char* e = nullptr;
-        const double x = std::strtod(v.c_str(), &e);
-        if (v.empty() || *e != 0 || !(x > 0) || !std::isfinite(x))
-            return fail("plan", "--max-time item '" + item + "' is not SECONDS or ROW=SECONDS with SECONDS > 0");
-        if (eq == std::string::npos) c.max_time_s = x;
-        else c.max_time_by_row[item.substr(0, eq)] = x;
-    }
-    c.rows = split(po.rows);
-    c.tasks = split(po.tasks);
+    if (po.max_time)
+        if (std::string e = parse_max_time(*po.max_time, c); !e.empty()) return fail("plan", e);
+    if (po.rows)
+        if (std::string e = split("--rows", *po.rows, c.rows); !e.empty()) return fail("plan", e);
+    if (po.tasks)
+        if (std::string e = split("--tasks", *po.tasks, c.tasks); !e.empty()) return fail("plan", e);
     if (po.twolink_reward == "grl") c.twolink_task = kTwolinkGrl;
     else if (po.twolink_reward == "printed") c.twolink_task = "twolink";
     else return fail("plan", "--twolink-reward must be grl or printed, not '" + po.twolink_reward + "'");
     for (const std::string& t : c.tasks)
         if (std::find(kTable2Tasks.begin(), kTable2Tasks.end(), t) == kTable2Tasks.end())
             return fail("plan", "unknown task '" + t + "' (Table II has pendulum, twolink, cartdoublepole, cartpole)");
-    if (!po.fig6_k.empty()) {
-        std::vector<long> k;
-        std::string err;
-        if (!parse_ints(po.fig6_k, k, err)) return fail("plan", "--fig6-k: " + err);
-        for (long x : k)
-            if (x < 0) return fail("plan", "--fig6-k values must be >= 0");
-        c.fig6_k = k;
-    }
-    if (c.bin.empty()) c.bin = self_exe();
+    if (po.fig6_k)
+        if (std::string e = parse_fig6_k(*po.fig6_k, c.fig6_k); !e.empty()) return fail("plan", e);
     if (g_app) {
         for (CLI::App* sub : g_app->get_subcommands([](CLI::App* a) { return a->get_name() == "run"; }))
             c.sogp_available = c.sogp_available || sub->get_option_no_throw("--model") != nullptr;
@@ -142,6 +192,8 @@ int plan_command() {
         }
     }
     const std::vector<PlannedRun> runs = plan_runs(c);
+    // An empty plan is a mistake (a sweep of it would run nothing and report an old result).
+    if (runs.empty()) return fail("plan", "--rows and --tasks select no cell (Table II's blank cells are not run)");
     int done = 0;
     for (const PlannedRun& r : runs) done += run_finished(r);
     if (po.count) {
@@ -183,67 +235,136 @@ int plan_command() {
     return 0;
 }
 
-int report_command() {
-    std::vector<std::string> problems;
-    const std::vector<RunFile> runs = load_results(ro.dir, &problems);
-    if (runs.empty()) {
-        for (const auto& p : problems) std::fprintf(stderr, "learn report: %s\n", p.c_str());
-        return fail("report", "no finished runs in '" + ro.dir + "'");
+// The text of --md (empty if it does not exist yet), or the error. The section goes in by a
+// rename from a file beside it, so the folder must take a new file; a file that does not read
+// would lose its text outside the markers.
+std::string read_md(const std::string& md, std::string& doc) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (md.empty()) return "--md is empty";
+    if (fs::is_directory(md, ec)) return "--md '" + md + "' is a folder, not a markdown file";
+    const fs::path parent = fs::path(md).parent_path();
+    const std::string folder = parent.empty() ? "." : parent.string();
+    if (!fs::is_directory(folder, ec)) return "--md '" + md + "': no folder '" + folder + "'";
+    if (access(folder.c_str(), W_OK) != 0) return "--md '" + md + "': its folder '" + folder + "' is not writable";
+    doc.clear();
+    if (!fs::exists(md, ec)) return {};
+    const std::optional<std::string> text = read_whole_file(md);
+    if (!text) return "--md '" + md + "' is not a readable file";
+    if (std::string e = marker_problem(*text); !e.empty()) return "--md '" + md + "': " + e;
+    doc = *text;
+    return {};
+}
+
+// A folder the report writes into, made if absent; "" or the error.
+std::string writable_folder(const std::string& what, const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (path.empty()) return what + " is empty";
+    fs::create_directories(path, ec);
+    if (!fs::is_directory(path, ec))
+        return "cannot make " + what + " '" + path + "'" + (ec ? ": " + ec.message() : std::string());
+    if (access(path.c_str(), W_OK) != 0) return what + " '" + path + "' is not writable";
+    return {};
+}
+
+// The markdown file with its section replaced, by rename: a failed write leaves it as it was, and
+// no temporary file behind. 1 on failure (a disk error: the options were checked before).
+int replace_md(const std::string& md, const std::string& text) {
+    namespace fs = std::filesystem;
+    const std::string tmp = md + ".tmp";
+    std::error_code ec;
+    if (write_whole_file(tmp, text)) fs::rename(tmp, md, ec);
+    else ec = std::make_error_code(std::errc::io_error);
+    if (ec) {
+        std::error_code ignored;
+        fs::remove(tmp, ignored);
+        std::fprintf(stderr, "learn report: cannot replace '%s': %s\n", md.c_str(), ec.message().c_str());
+        return 1;
     }
+    std::printf("wrote the Table II section of %s\n", md.c_str());
+    return 0;
+}
+
+// Every option is checked, and the result files read, before a figure or file is made.
+int report_command() {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (ro.cores && *ro.cores < 1)
+        return fail("report", "--cores must be >= 1 (got " + std::to_string(*ro.cores) + ")");
+    if (ro.elapsed && *ro.elapsed < 0) {
+        std::ostringstream got;
+        got << *ro.elapsed;
+        return fail("report", "--elapsed must be >= 0 seconds (got " + got.str() + ")");
+    }
+    std::string doc, notes;
+    if (!ro.no_md)
+        if (std::string e = read_md(ro.md, doc); !e.empty()) return fail("report", e);
+    if (ro.notes_file) {
+        const std::optional<std::string> text = read_whole_file(*ro.notes_file);
+        if (!text) return fail("report", "--notes-file '" + *ro.notes_file + "' is not a readable file");
+        notes = *text;
+    }
+    if (ro.figures.empty()) return fail("report", "--figures is empty");
+    if (!fs::is_directory(ro.dir, ec)) return fail("report", "no result folder '" + ro.dir + "'");
+    std::vector<UnreadableResult> unreadable;
+    const std::vector<RunFile> runs = load_results(ro.dir, &unreadable);
     ReportMeta meta;
+    for (const UnreadableResult& u : unreadable) {
+        // Not a finished run, and `learn plan` skips a run whose .json exists: say how to redo it.
+        const std::string stem = fs::path(u.file).replace_extension().string();
+        std::fprintf(stderr,
+                     "learn report: unreadable result %s: %s; not counted as a run (remove %s.json and %s.csv for "
+                     "`learn plan` to run it again)\n",
+                     u.file.c_str(), u.why.c_str(), stem.c_str(), stem.c_str());
+        meta.not_merged.push_back(fs::path(u.file).lexically_relative(ro.dir).string());
+    }
+    if (runs.empty()) return fail("report", "no finished runs in '" + ro.dir + "'");
+    const std::string data_dir = ro.dir + "/report";
+    if (std::string e = writable_folder("--figures", ro.figures); !e.empty()) return fail("report", e);
+    if (std::string e = writable_folder("the figure data folder", data_dir); !e.empty()) return fail("report", e);
     meta.title_note = ro.note;
     meta.command = ro.command;
     meta.elapsed_wall_s = ro.elapsed;
-    meta.cores = ro.cores > 0 ? ro.cores : static_cast<int>(std::thread::hardware_concurrency());
-    namespace fs = std::filesystem;
-    std::error_code ec;
+    meta.cores = ro.cores.value_or(static_cast<int>(std::thread::hardware_concurrency()));
     meta.figures_rel = fs::relative(fs::absolute(ro.figures, ec), fs::absolute(fs::path(ro.md).parent_path(), ec), ec)
                            .string();
     if (meta.figures_rel.empty()) meta.figures_rel = ro.figures;
-    const std::vector<std::string> pngs = write_figures(runs, ro.dir + "/report", ro.figures, &problems);
-    meta.figures = pngs;
+    const Figures figures = write_figures(runs, data_dir, ro.figures);
+    meta.figures = figures.made;
     std::string section = table2_markdown(runs, meta);
-    if (!ro.notes_file.empty()) {
-        std::ifstream in(ro.notes_file, std::ios::binary);
-        if (!in) return fail("report", "cannot read --notes-file '" + ro.notes_file + "'");
-        std::stringstream ss;
-        ss << in.rdbuf();
-        section += "\n" + ss.str();
-    }
+    if (ro.notes_file) section += "\n" + notes;
     std::printf("%s\n", section.c_str());
-    for (const auto& p : pngs) std::printf("figure: %s/%s\n", ro.figures.c_str(), p.c_str());
-    for (const auto& p : problems) std::fprintf(stderr, "learn report: %s\n", p.c_str());
-    if (!ro.no_md) {
-        std::string doc;
-        {
-            std::ifstream in(ro.md, std::ios::binary);
-            std::stringstream ss;
-            if (in) ss << in.rdbuf();
-            doc = ss.str();
-        }
-        const std::string out = replace_marked(doc, section);
-        const std::string tmp = ro.md + ".tmp";
-        {
-            std::ofstream o(tmp, std::ios::binary);
-            o << out;
-            if (!o) return fail("report", "cannot write '" + tmp + "'");
-        }
-        fs::rename(tmp, ro.md, ec);
-        if (ec) return fail("report", "cannot replace '" + ro.md + "': " + ec.message());
-        std::printf("wrote the Table II section of %s\n", ro.md.c_str());
+    for (const auto& p : figures.made) std::printf("figure: %s/%s\n", ro.figures.c_str(), p.c_str());
+    for (const auto& p : figures.notes) std::fprintf(stderr, "learn report: %s\n", p.c_str());
+    if (!figures.failed.empty()) {
+        // The markdown keeps its figures: its section is replaced only when all were made (the
+        // results stay, so a report re-run after the fix costs seconds).
+        for (const auto& p : figures.failed) std::fprintf(stderr, "learn report: %s\n", p.c_str());
+        if (!ro.no_md) std::fprintf(stderr, "learn report: '%s' left as it was\n", ro.md.c_str());
+        return 1;
     }
-    return 0;
+    return ro.no_md ? 0 : replace_md(ro.md, replace_marked(doc, section));
+}
+
+// The exit status, 1 if stdout could not take the output: the plan's lines go to a file that a
+// sweep then runs, and a plan cut short by a full disk would drop runs without a word.
+int finish(const char* cmd, int rc) {
+    if ((std::fflush(stdout) != 0 || std::ferror(stdout)) && rc == 0) {
+        std::fprintf(stderr, "learn %s: cannot write the output: %s\n", cmd, std::strerror(errno));
+        return 1;
+    }
+    return rc;
 }
 
 }  // namespace
 
 void add_reproduction_commands(CLI::App& app) {
     g_app = &app;
-    po.cfg.bin.clear();  // default: this binary (/proc/self/exe)
     CLI::App* p = app.add_subcommand(
         "plan", "print the Table II / Figure 6 / Figure 7 sweep, one `learn run` command per line (unfinished runs)");
     p->add_option("--dir", po.cfg.dir, "result folder")->capture_default_str();
-    p->add_option("--bin", po.cfg.bin, "learn binary the lines call (default: this one)");
+    p->add_option("--bin", po.bin, "learn binary the lines call (default: this one)");
     p->add_option("--runs", po.cfg.runs, "runs per Table II cell (paper: 25)")->capture_default_str();
     p->add_option("--fig6-runs", po.cfg.fig6_runs, "runs per Figure 6 point (default: --runs)");
     p->add_option("--seed", po.cfg.seed, "run i uses seed + i")->capture_default_str();
@@ -267,18 +388,18 @@ void add_reproduction_commands(CLI::App& app) {
                   "two-link column's reward: grl (angles weighted 1, task twolink-grl, as the authors' code; "
                   "reproduces Table II's SARSA) or printed (Section V-A2's weight 5, task twolink)")
         ->capture_default_str();
-    p->add_option("--fig6-k", po.fig6_k, "Figure 6's K values, comma-separated")->default_str("100,300,1000,3000,10000");
+    p->add_option("--fig6-k", po.fig6_k, "Figure 6's K values (each >= 1, once), comma-separated")->default_str("100,300,1000,3000,10000");
     p->add_flag("--all", po.all, "print finished runs too");
     p->add_flag("--progress", po.progress, "print one line: runs done / total and the time left");
     p->add_flag("--count", po.count, "print the number of runs the plan would print");
     p->add_option("--jobs", po.jobs, "parallel jobs (for --progress's time left)")->capture_default_str();
-    p->callback([] {
-        const int rc = plan_command();
-        std::fflush(stdout);
-        std::exit(rc);
-    });
+    p->callback([] { std::exit(finish("plan", plan_command())); });
 
-    CLI::App* r = app.add_subcommand("report", "merge a result folder into Table II (docs/RESULTS.md) and Figures 6-7");
+    CLI::App* r = app.add_subcommand(
+        "report",
+        "merge a result folder into Table II (docs/RESULTS.md) and Figures 6-7. An unreadable result file is "
+        "named and not counted as a run; exit 1 if a figure could not be made (the markdown file is then left "
+        "as it was), 2 on a bad option");
     r->add_option("dir", ro.dir, "result folder (as given to `learn plan --dir`)")->required();
     r->add_option("--md", ro.md, "markdown file whose marked section is replaced")->capture_default_str();
     r->add_option("--figures", ro.figures, "folder for the PNGs")->capture_default_str();
@@ -288,11 +409,7 @@ void add_reproduction_commands(CLI::App& app) {
     r->add_option("--elapsed", ro.elapsed, "the sweep's elapsed wall time in seconds (shown)");
     r->add_option("--cores", ro.cores, "cores the sweep ran on (default: this machine's)");
     r->add_flag("--no-md", ro.no_md, "print the section only, do not touch the markdown file");
-    r->callback([] {
-        const int rc = report_command();
-        std::fflush(stdout);
-        std::exit(rc);
-    });
+    r->callback([] { std::exit(finish("report", report_command())); });
 }
 
 }  // namespace rtdyna::fw::learn

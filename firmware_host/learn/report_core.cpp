@@ -1,6 +1,7 @@
 #include "firmware_host/learn/report_core.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -84,13 +85,6 @@ std::string fmt_ci(double v) {
     return b;
 }
 
-std::string read_text(const fs::path& p, bool* ok) {
-    std::ifstream in(p, std::ios::binary);
-    *ok = static_cast<bool>(in);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
 
 const char* kFig7Rows[] = {"sarsa", "dyna", "llfqi", "dyna-single"};
 
@@ -184,7 +178,7 @@ std::vector<PlannedRun> plan_runs(const PlanConfig& cfg) {
     std::vector<Cell> cells;
     int most = 0;
     for (const SweepRow& row : rows) {
-        const int runs = (!row.table2 && cfg.fig6_runs > 0) ? cfg.fig6_runs : cfg.runs;
+        const int runs = row.table2 ? cfg.runs : cfg.fig6_runs.value_or(cfg.runs);
         most = std::max(most, runs);
         for (const std::string& column : row.tasks)
             cells.push_back({&row, column == "twolink" ? cfg.twolink_task : column, runs});
@@ -278,18 +272,75 @@ bool parse_curve_csv(const std::string& text, std::vector<learner::CurvePoint>& 
         char* e2 = nullptr;
         const double r = std::strtod(s2, &e2);
         if (e2 == s2 || !std::isfinite(t) || !std::isfinite(r)) return false;
+        // The rise time and the Figure 7 band search the curve by time: one run's test trials only.
+        if (!out.empty() && t < out.back().sim_time_s) return false;
         out.push_back({t, r});
     }
     return true;
 }
 
-std::vector<RunFile> load_results(const std::string& dir, std::vector<std::string>* problems) {
+std::optional<std::string> read_whole_file(const std::string& path) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return std::nullopt;
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return std::nullopt;
+    std::string text;
+    char buf[65536];
+    std::size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+    const bool ok = !std::ferror(f);
+    std::fclose(f);
+    if (!ok) return std::nullopt;
+    return text;
+}
+
+bool write_whole_file(const std::string& path, const std::string& text) {
+    std::ofstream o(path, std::ios::binary);
+    o << text;
+    o.close();  // a full disk may show only here
+    return !o.fail();
+}
+
+namespace {
+
+// Why `js` is not the result `learn run --runs 1 --json` wrote for `task` ("" if it is): it writes
+// one array, whole, so a cut-off file lacks its closing bracket.
+std::string result_json_problem(const std::string& js, const std::string& task) {
+    const std::size_t first = js.find_first_not_of(" \t\r\n");
+    const std::size_t last = js.find_last_not_of(" \t\r\n");
+    if (first == std::string::npos) return "empty";
+    if (js[first] != '[') return "not the JSON of `learn run --json`";
+    if (js[last] != ']') return "truncated: no closing ']'";
+    if (js.find("\"task\": \"" + task + "\"") == std::string::npos)
+        return "not a run of its folder's task '" + task + "'";
+    for (const char* key : {"wall_s", "max_time_s"})
+        if (!json_number(js, key)) return std::string("no number for \"") + key + "\"";
+    return {};
+}
+
+// Why `cs` is not a whole curve ("" if it is), parsed into `curve`. `learn run` ends every line,
+// so a file cut off mid-line shows by its last line.
+std::string curve_csv_problem(const std::string& cs, std::vector<learner::CurvePoint>& curve) {
+    if (cs.empty()) return "empty";
+    if (cs.back() != '\n') return "truncated: its last line has no end";
+    if (!parse_curve_csv(cs, curve)) return "a malformed line, or a time before the one above it";
+    return {};
+}
+
+// "seed-<S>" with S all digits: the plan's names (a copy such as seed-1.bak.json is not a run).
+bool seed_of(const std::string& stem, uint64_t& seed) {
+    const std::string digits = stem.substr(5);
+    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return false;
+    errno = 0;
+    seed = std::strtoull(digits.c_str(), nullptr, 10);
+    return errno == 0;
+}
+
+}  // namespace
+
+std::vector<RunFile> load_results(const std::string& dir, std::vector<UnreadableResult>* unreadable) {
     std::vector<RunFile> out;
     std::error_code ec;
-    if (!fs::is_directory(dir, ec)) {
-        if (problems) problems->push_back("no result folder '" + dir + "'");
-        return out;
-    }
     std::vector<fs::path> files;
     for (const auto& row : fs::directory_iterator(dir, ec)) {
         if (!row.is_directory()) continue;
@@ -302,25 +353,35 @@ std::vector<RunFile> load_results(const std::string& dir, std::vector<std::strin
         }
     }
     std::sort(files.begin(), files.end());
+    auto skip = [&](const fs::path& file, const std::string& why) {
+        if (unreadable) unreadable->push_back({file.string(), why});
+    };
     for (const fs::path& jf : files) {
         RunFile r;
         r.row = jf.parent_path().parent_path().filename().string();
         r.task = jf.parent_path().filename().string();
-        r.seed = std::strtoull(jf.stem().string().substr(5).c_str(), nullptr, 10);
-        bool ok = false;
-        const std::string js = read_text(jf, &ok);
-        fs::path cf = jf;
-        cf.replace_extension(".csv");
-        bool ok2 = false;
-        const std::string cs = read_text(cf, &ok2);
-        if (!ok || !ok2 || !parse_curve_csv(cs, r.curve)) {
-            if (problems) problems->push_back("unreadable result " + jf.string());
+        if (!seed_of(jf.stem().string(), r.seed)) {
+            skip(jf, "not named seed-<number>.json");
             continue;
         }
-        r.wall_s = json_number(js, "wall_s").value_or(0);
-        r.max_time_s = json_number(js, "max_time_s").value_or(0);
-        r.k = json_number(js, "k_chosen");
-        if (!r.k) r.k = json_number(js, "k_per_step");
+        const std::optional<std::string> js = read_whole_file(jf.string());
+        const std::string json_why = js ? result_json_problem(*js, r.task) : "not a readable file";
+        if (!json_why.empty()) {
+            skip(jf, json_why);
+            continue;
+        }
+        fs::path cf = jf;
+        cf.replace_extension(".csv");
+        const std::optional<std::string> cs = read_whole_file(cf.string());
+        const std::string csv_why = cs ? curve_csv_problem(*cs, r.curve) : "missing or not a readable file";
+        if (!csv_why.empty()) {
+            skip(cf, csv_why);
+            continue;
+        }
+        r.wall_s = *json_number(*js, "wall_s");
+        r.max_time_s = *json_number(*js, "max_time_s");
+        r.k = json_number(*js, "k_chosen");
+        if (!r.k) r.k = json_number(*js, "k_per_step");
         out.push_back(std::move(r));
     }
     return out;
@@ -369,6 +430,12 @@ std::string table2_markdown(const std::vector<RunFile>& runs, const ReportMeta& 
     if (meta.elapsed_wall_s) o << "; sweep elapsed wall time " << fmt(*meta.elapsed_wall_s) << " s";
     if (meta.cores > 0) o << " on " << meta.cores << " cores";
     o << ".\n\n";
+    if (!meta.not_merged.empty()) {
+        // A reader must know a cell is short of runs, and the sweep's user which runs to redo.
+        o << "Not merged, unreadable (not counted as runs):";
+        for (std::size_t i = 0; i < meta.not_merged.size(); ++i) o << (i ? ", `" : " `") << meta.not_merged[i] << "`";
+        o << ".\n\n";
+    }
     o << "Each cell: **ours** mean (95 % CI half-width) · paper mean (CI). ✗ marks a cell where our CI and "
          "the paper's do not overlap (✗⁺: and ours is the better side, a shorter rise or a higher end performance); `[r/n]` after a rise time: only r of our n runs passed the threshold "
          "(the mean is over those r; a run that never passed is not counted, so such a rise time is "
@@ -480,6 +547,19 @@ std::string replace_marked(const std::string& doc, const std::string& section) {
     return out + "\n" + b + "\n" + body + e + "\n";
 }
 
+std::string marker_problem(const std::string& doc) {
+    auto count = [&](const std::string& m) {
+        int n = 0;
+        for (std::size_t p = doc.find(m); p != std::string::npos; p = doc.find(m, p + m.size())) ++n;
+        return n;
+    };
+    const int b = count(kBeginMarker), e = count(kEndMarker);
+    if (b == 0 && e == 0) return {};
+    if (b == 1 && e == 1 && doc.find(kBeginMarker) < doc.find(kEndMarker)) return {};
+    return std::string("needs no markers or one ") + kBeginMarker + " before one " + kEndMarker + " (it has " +
+           std::to_string(b) + " begin, " + std::to_string(e) + " end)";
+}
+
 std::vector<BandPoint> curve_band(const std::vector<const RunFile*>& runs, int points) {
     std::vector<BandPoint> out;
     if (runs.empty() || points < 2) return out;
@@ -506,21 +586,35 @@ std::vector<BandPoint> curve_band(const std::vector<const RunFile*>& runs, int p
     return out;
 }
 
-std::vector<std::string> write_figures(const std::vector<RunFile>& runs, const std::string& data_dir,
-                                       const std::string& fig_dir, std::vector<std::string>* problems) {
-    std::vector<std::string> made;
-    std::error_code ec;
-    fs::create_directories(data_dir, ec);
-    fs::create_directories(fig_dir, ec);
-    auto note = [&](const std::string& s) {
-        if (problems) problems->push_back(s);
-    };
-    auto gnuplot = [&](const std::string& script_path, const std::string& png) {
-        const std::string cmd = "gnuplot " + shq(script_path) + " 2>>" + shq(data_dir + "/gnuplot.err");
-        if (std::system(cmd.c_str()) != 0) note("gnuplot failed on " + script_path);
-        else made.push_back(png);
-    };
+Figures write_figures(const std::vector<RunFile>& runs, const std::string& data_dir, const std::string& fig_dir) {
+    Figures out;
     const char* head = "set terminal pngcairo size 900,600 enhanced font 'Sans,11'\n";
+    // gnuplot opens its output before it plots, so it draws into a .part file renamed over the PNG
+    // only once it succeeded: a failed plot leaves the previous figure whole and no .part behind.
+    auto gnuplot = [&](const std::string& what, const std::string& script_path, const std::string& script,
+                       const std::string& png) {
+        const std::string target = fig_dir + "/" + png, part = target + ".part", err = script_path + ".err";
+        if (!write_whole_file(script_path, head + ("set output " + shq(part) + "\n") + script)) {
+            out.failed.push_back(what + ": cannot write " + script_path);
+            return;
+        }
+        const int status = std::system(("gnuplot " + shq(script_path) + " 2>" + shq(err)).c_str());
+        std::error_code ec;
+        if (status == 0) fs::rename(part, target, ec);
+        if (status != 0 || ec) {
+            fs::remove(part, ec);
+            out.failed.push_back(what + ": gnuplot failed on " + script_path + " (its messages: " + err + ")");
+            return;
+        }
+        out.made.push_back(png);
+    };
+    // A data file cut short by a full disk would plot a wrong figure, not fail. The first such
+    // error ends the figures: the disk fails the others too.
+    auto data = [&](const std::string& what, const std::string& path, const std::string& text) {
+        const bool ok = write_whole_file(path, text);
+        if (!ok) out.failed.push_back(what + ": cannot write " + path);
+        return ok;
+    };
 
     // ---- Figure 6 ----
     {
@@ -529,7 +623,6 @@ std::vector<std::string> write_figures(const std::vector<RunFile>& runs, const s
                                    {"pendulum", "1", "pendulum, perfect model"},
                                    {"cartdoublepole", "0", "cart-double-pole, learned model"},
                                    {"cartdoublepole", "1", "cart-double-pole, perfect model"}};
-        int i = 0;
         for (const auto& s : series) {
             std::map<long, std::pair<std::string, bool>> pts;
             for (const RunFile& r : runs) {
@@ -545,21 +638,18 @@ std::vector<std::string> write_figures(const std::vector<RunFile>& runs, const s
                 d << k << " " << c.rise.mean << " " << c.rise.ci95 << " " << c.reached << " " << c.runs << "\n";
                 ++rows;
             }
-            ++i;
             if (!rows) continue;
             const std::string f = data_dir + "/fig6-" + s[0] + (s[1][0] == '1' ? "-perfect" : "-lwr") + ".dat";
-            std::ofstream(f) << d.str();
+            if (!data("Figure 6", f, d.str())) return out;
             plot += std::string(plot.empty() ? "plot " : ", ") + shq(f) + " u 1:2:3 w yerrorlines lw 2 lc " +
                     (std::string(s[0]) == "pendulum" ? "rgb 'black'" : "rgb 'dark-red'") + " dt " +
                     (s[1][0] == '1' ? "2" : "1") + " pt 7 title '" + s[2] + "'";
         }
         if (plot.empty()) {
-            note("Figure 6: no fig6-* runs with a reached threshold");
+            out.notes.push_back("Figure 6: no fig6-* runs with a reached threshold");
         } else {
-            const std::string gp = data_dir + "/fig6.gp";
-            std::ofstream g(gp);
-            g << head << "set output " << shq(fig_dir + "/table2-fig6.png") << "\n"
-              << "set logscale x\nset logscale y\nset grid\nset key bottom left\nset xrange [50:40000]\n"
+            std::ostringstream g;
+            g << "set logscale x\nset logscale y\nset grid\nset key bottom left\nset xrange [50:40000]\n"
               << "set xlabel 'updates per control step K'\nset ylabel 'rise time (s)'\n"
               << "set title 'Figure 6: rise time against K (mean, 95% CI). Dotted: the paper''s K for 1-16 threads "
                  "(cart-double-pole)' font 'Sans,10'\n";
@@ -570,8 +660,7 @@ std::vector<std::string> write_figures(const std::vector<RunFile>& runs, const s
                   << ", graph 1 nohead dt 3 lc rgb 'gray40'\nset label '" << kl[j] << "' at " << kp[j]
                   << ", graph 0.97 offset 0.3,0 font 'Sans,9'\n";
             g << plot << "\n";
-            g.close();
-            gnuplot(gp, "table2-fig6.png");
+            gnuplot("Figure 6", data_dir + "/fig6.gp", g.str(), "table2-fig6.png");
         }
     }
     // ---- Figure 7 ----
@@ -588,27 +677,25 @@ std::vector<std::string> write_figures(const std::vector<RunFile>& runs, const s
             const std::vector<BandPoint> band = curve_band(rs);
             if (band.empty()) continue;
             const std::string f = data_dir + "/fig7-" + task + "-" + kFig7Rows[j] + ".dat";
-            std::ofstream d(f);
+            std::ostringstream d;
             for (const BandPoint& b : band) {
                 d << b.t << " " << b.mean << " " << b.lo << " " << b.hi << "\n";
                 ymin = std::min(ymin, b.mean);
                 ymax = std::max(ymax, b.mean);
             }
-            d.close();
+            if (!data("Figure 7 " + task, f, d.str())) return out;
             plot += std::string(plot.empty() ? "plot " : ", ") + shq(f) +
                     " u 1:3:4 w filledcurves fs transparent solid 0.2 noborder lc " + colors[j] + " notitle, " +
                     shq(f) + " u 1:2 w lines lw 2 lc " + colors[j] + " title '" + titles[j] + " (n=" +
                     std::to_string(rs.size()) + ")'";
         }
         if (plot.empty()) {
-            note("Figure 7 " + task + ": no runs of sarsa/dyna/llfqi/dyna-single");
+            out.notes.push_back("Figure 7 " + task + ": no runs of sarsa/dyna/llfqi/dyna-single");
             continue;
         }
         const TaskSettings* ts = find_task_settings(task);
-        const std::string gp = data_dir + "/fig7-" + task + ".gp";
-        std::ofstream g(gp);
-        g << head << "set output " << shq(fig_dir + "/table2-fig7-" + task + ".png") << "\n"
-          << "set logscale x 2\nset grid\nset key bottom right\nset xlabel 'simulated learning time (s)'\n"
+        std::ostringstream g;
+        g << "set logscale x 2\nset grid\nset key bottom right\nset xlabel 'simulated learning time (s)'\n"
           << "set ylabel 'test-trial cumulative reward'\nset title 'Figure 7: " << task
           << " (mean and 95% band over runs; horizontal line: rise threshold)'\n";
         if (ts) {
@@ -620,10 +707,9 @@ std::vector<std::string> write_figures(const std::vector<RunFile>& runs, const s
         if (ts) g << "set arrow from graph 0, first " << ts->rise_threshold << " to graph 1, first "
                   << ts->rise_threshold << " nohead dt 2 lc rgb 'black'\n";
         g << plot << "\n";
-        g.close();
-        gnuplot(gp, "table2-fig7-" + task + ".png");
+        gnuplot("Figure 7 " + task, data_dir + "/fig7-" + task + ".gp", g.str(), "table2-fig7-" + task + ".png");
     }
-    return made;
+    return out;
 }
 
 }  // namespace rtdyna::fw::learn

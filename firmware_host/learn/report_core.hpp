@@ -10,7 +10,7 @@
 //   DIR/<row>/<task>/seed-<S>.log    its output
 // The statistics are learner/statistics.hpp's and the thresholds task_settings.hpp's: the report
 // recomputes rise time and end performance from each curve with exactly the code `learn run` uses.
-// Pure logic (no CLI): plan_command.cpp and report_command.cpp are the subcommands.
+// Pure logic (no CLI): plan_command.cpp holds both subcommands.
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -55,7 +55,7 @@ struct PlanConfig {
     std::string dir = "results/table2";
     std::string bin = "learn";  // the learn binary the lines call
     int runs = 25;              // the paper's run count
-    int fig6_runs = -1;         // default: runs
+    std::optional<int> fig6_runs;  // default: runs
     uint64_t seed = 1;          // run i of every row uses seed + i
     std::optional<double> max_time_s;  // cap on every run's simulated time (default: per task)
     std::map<std::string, double> max_time_by_row;  // per-row caps (win over max_time_s)
@@ -95,6 +95,12 @@ std::vector<PlannedRun> plan_runs(const PlanConfig& cfg);
 bool run_finished(const PlannedRun& r);
 
 // ---- Results ----
+// The whole of a regular file (nullopt: absent, not a regular file, or a read error), so that a
+// folder or a failed read is never taken for an empty text.
+std::optional<std::string> read_whole_file(const std::string& path);
+// Writes `text` as the whole of `path`; false on any error.
+bool write_whole_file(const std::string& path, const std::string& text);
+
 struct RunFile {
     std::string row, task;
     uint64_t seed = 0;
@@ -102,10 +108,17 @@ struct RunFile {
     double wall_s = 0, max_time_s = 0;
     std::optional<double> k;  // k_chosen (DYNA, LLFQI)
 };
-// Reads DIR/<row>/<task>/seed-*.json (+ .csv); files that do not parse are skipped and named in
-// `problems`.
-std::vector<RunFile> load_results(const std::string& dir, std::vector<std::string>* problems = nullptr);
-// Parses one run's CSV text into its curve (false on a malformed line).
+// A seed-<S>.json that is not a finished run's result: garbage, empty, truncated, a folder, or its
+// curve (.csv) missing or damaged. `learn run` writes both by rename, so this is damage from
+// outside a run (a copy between hosts cut short, a full disk, an edit).
+struct UnreadableResult {
+    std::string file;  // the file at fault (the .json or the .csv)
+    std::string why;
+};
+// Reads DIR/<row>/<task>/seed-<S>.json (+ .csv); a result that does not read is not a run: it is
+// skipped and named in `unreadable`.
+std::vector<RunFile> load_results(const std::string& dir, std::vector<UnreadableResult>* unreadable = nullptr);
+// Parses one run's CSV text into its curve (false on a malformed line or a time going back).
 bool parse_curve_csv(const std::string& text, std::vector<learner::CurvePoint>& out);
 // The value of a numeric field in a flat JSON object written by `learn run` (nullopt: absent, null
 // or not finite).
@@ -134,7 +147,8 @@ struct ReportMeta {
     std::optional<double> elapsed_wall_s;
     int cores = 0;
     std::string figures_rel = "figures";  // figure paths relative to the markdown file
-    std::vector<std::string> figures;     // PNG file names to show (write_figures' result)
+    std::vector<std::string> figures;     // PNG file names to show (write_figures' made)
+    std::vector<std::string> not_merged;  // result files skipped as unreadable (named in the section)
 };
 // Table II in Markdown, ours beside the paper's, non-overlapping CIs marked.
 std::string table2_markdown(const std::vector<RunFile>& runs, const ReportMeta& meta);
@@ -144,6 +158,10 @@ std::string table2_markdown(const std::vector<RunFile>& runs, const ReportMeta& 
 inline constexpr const char* kBeginMarker = "<!-- table2:begin -->";
 inline constexpr const char* kEndMarker = "<!-- table2:end -->";
 std::string replace_marked(const std::string& doc, const std::string& section);
+// Why replace_marked would lose text of `doc` ("" if it would not): a begin marker without its end
+// (or the other way round, or either twice) would have the next report replace everything from
+// the first begin to the section appended after it.
+std::string marker_problem(const std::string& doc);
 
 // Figure 7: mean and 95 % band over runs of the test return at log-spaced times (each run's curve
 // held piecewise constant between test trials); only times every run has reached.
@@ -153,8 +171,15 @@ struct BandPoint {
 std::vector<BandPoint> curve_band(const std::vector<const RunFile*>& runs, int points = 60);
 
 // Writes the gnuplot data and scripts into data_dir and runs gnuplot to make the PNGs in fig_dir:
-// table2-fig6.png and table2-fig7-<task>.png (prefixed: other sections have their own figures). Returns the PNG file names made; errors into `problems`.
-std::vector<std::string> write_figures(const std::vector<RunFile>& runs, const std::string& data_dir,
-                                       const std::string& fig_dir, std::vector<std::string>* problems);
+// table2-fig6.png and table2-fig7-<task>.png (prefixed: other sections have their own figures).
+// Both folders must exist. A PNG is replaced only when gnuplot made it whole. `failed` names the
+// figures that should have been made and were not (a write error, gnuplot's failure); `notes` the
+// ones there is no data for.
+struct Figures {
+    std::vector<std::string> made;    // PNG file names
+    std::vector<std::string> failed;  // one message per figure
+    std::vector<std::string> notes;
+};
+Figures write_figures(const std::vector<RunFile>& runs, const std::string& data_dir, const std::string& fig_dir);
 
 }  // namespace rtdyna::fw::learn

@@ -3,9 +3,8 @@
 // into this test directly.
 #include "firmware_host/learn/report_core.cpp"
 #include "firmware_host/learn/task_settings.cpp"
-
-#include <stdlib.h>
-#include <unistd.h>
+#include "tests/firmware_host/program_runner.hpp"
+#include "tests/firmware_host/result_files.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -15,34 +14,12 @@
 #include <CppUTest/TestHarness.h>
 
 using namespace rtdyna::fw::learn;
+using rtdyna::testing::make_tmp;
+using rtdyna::testing::pendulum_curve;
+using rtdyna::testing::write_run;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string make_tmp() {
-    char tmpl[] = "/tmp/learn_plan_test.XXXXXX";
-    const char* d = mkdtemp(tmpl);
-    return d ? d : "";
-}
-
-// A finished run as `learn run --runs 1 --json --csv` writes it.
-void write_run(const std::string& dir, const std::string& row, const std::string& task, int seed,
-               const std::vector<std::pair<double, double>>& curve, double wall_s = 1.5) {
-    const std::string folder = dir + "/" + row + "/" + task;
-    fs::create_directories(folder);
-    std::ofstream c(folder + "/seed-" + std::to_string(seed) + ".csv");
-    c << "task,algo,run,sim_time_s,test_return\n";
-    for (const auto& [t, r] : curve) c << task << "," << row << ",1," << t << "," << r << "\n";
-    std::ofstream j(folder + "/seed-" + std::to_string(seed) + ".json");
-    j << "[\n  {\"task\": \"" << task << "\", \"algo\": \"dyna\", \"runs\": 1, \"rise_mean\": null, \"wall_s\": "
-      << wall_s << ", \"max_time_s\": 60, \"k_chosen\": 1234}\n]\n";
-}
-
-// A pendulum curve (threshold -1000) that first holds >= -1000 for 3 trials from t = rise.
-std::vector<std::pair<double, double>> pendulum_curve(double rise) {
-    return {{rise / 4, -3000}, {rise / 2, -900}, {rise * 0.75, -2000}, {rise, -950},
-            {rise * 1.5, -900}, {rise * 2, -850}, {rise * 3, -840}};
-}
 
 // A plan of the SARSA(λ) row on one column.
 PlanConfig sarsa_plan(const std::string& dir, int runs, const std::string& column) {
@@ -181,7 +158,7 @@ TEST(LearnPlan, recomputes_rise_and_end_with_the_learners_statistics) {
     // A malformed result is skipped and named.
     fs::create_directories(dir + "/dyna/cartpole");
     std::ofstream(dir + "/dyna/cartpole/seed-1.json") << "{}";
-    std::vector<std::string> problems;
+    std::vector<UnreadableResult> problems;
     const std::vector<RunFile> runs = load_results(dir, &problems);
     LONGS_EQUAL(3, runs.size());
     LONGS_EQUAL(1, problems.size());
@@ -276,4 +253,124 @@ TEST(LearnPlan, report_fills_the_two_link_column_from_twolink_grl_runs_against_t
     const std::string line = md.substr(row, md.find('\n', row) - row);
     CHECK(line.find("**600 (") != std::string::npos);  // mean of 500 and 700
     CHECK(line.find("4242 (439)") != std::string::npos);  // the paper's two-link cell beside it
+}
+
+TEST(LearnPlan, a_damaged_result_is_never_a_run_and_is_named_by_the_file_at_fault) {
+    write_run(dir, "sarsa", "pendulum", 1, pendulum_curve(100));
+    const std::string cell = dir + "/sarsa/pendulum/seed-";
+    const std::string good_json = *read_whole_file(cell + "1.json");
+    auto damage_json = [&](int seed, const std::string& text) {
+        write_run(dir, "sarsa", "pendulum", seed, pendulum_curve(100));
+        std::ofstream(cell + std::to_string(seed) + ".json") << text;
+    };
+    damage_json(2, "garbage\n");
+    damage_json(3, "");
+    damage_json(4, good_json.substr(0, good_json.size() / 2));  // a copy cut short
+    write_run(dir, "sarsa", "pendulum", 5, pendulum_curve(100));
+    fs::remove(cell + "5.json");
+    fs::create_directories(cell + "5.json");
+    damage_json(6, good_json.substr(0, good_json.find("\"wall_s\"")) + "\"x\": 1}]\n");  // no wall_s
+    write_run(dir, "sarsa", "cartpole", 7, {{1, -500}});  // a cart-pole run's file in the pendulum's folder
+    fs::rename(dir + "/sarsa/cartpole/seed-7.json", cell + "7.json");
+    fs::rename(dir + "/sarsa/cartpole/seed-7.csv", cell + "7.csv");
+    auto damage_csv = [&](int seed, const std::string& text) {
+        write_run(dir, "sarsa", "pendulum", seed, pendulum_curve(100));
+        std::ofstream(cell + std::to_string(seed) + ".csv") << text;
+    };
+    damage_csv(8, "task,algo,run,sim_time_s,test_return\npendulum,sarsa,1,3,-4300\npendulum,sarsa,1,6,-36");  // cut
+    damage_csv(9, "task,algo,run,sim_time_s,test_return\npendulum,sarsa,1,3,-4300\npendulum,sarsa,1,x,-3600\n");
+    damage_csv(10, "task,algo,run,sim_time_s,test_return\npendulum,sarsa,1,6,-4300\npendulum,sarsa,1,3,-3600\n");
+    damage_csv(11, "");
+    write_run(dir, "sarsa", "pendulum", 12, pendulum_curve(100));
+    fs::remove(cell + "12.csv");
+    std::ofstream(cell + "1.bak.json") << good_json;  // a copy beside the result: not seed 1 twice
+
+    std::vector<UnreadableResult> bad;
+    const std::vector<RunFile> runs = load_results(dir, &bad);
+    LONGS_EQUAL(1, runs.size());
+    LONGS_EQUAL(1, runs[0].seed);
+    const std::vector<std::string> expect = {cell + "1.bak.json", cell + "10.csv", cell + "11.csv", cell + "12.csv",
+                                             cell + "2.json",     cell + "3.json",  cell + "4.json",  cell + "5.json",
+                                             cell + "6.json",     cell + "7.json",  cell + "8.csv",   cell + "9.csv"};
+    LONGS_EQUAL(expect.size(), bad.size());
+    for (std::size_t i = 0; i < expect.size(); ++i) {
+        CHECK_EQUAL(expect[i], bad[i].file);
+        CHECK_FALSE(bad[i].why.empty());
+    }
+}
+
+TEST(LearnPlan, a_markdown_file_with_a_lone_or_repeated_marker_is_refused_rather_than_losing_its_text) {
+    const std::string b = kBeginMarker, e = kEndMarker;
+    CHECK(marker_problem("# Results\n").empty());
+    CHECK(marker_problem("a\n" + b + "\nold\n" + e + "\nb\n").empty());
+    // A begin alone: the next report would replace all from it to the section it appended.
+    CHECK_FALSE(marker_problem("a\n" + b + "\nold\nthe rest of the file\n").empty());
+    CHECK_FALSE(marker_problem("a\n" + e + "\nold\n" + b + "\n").empty());
+    CHECK_FALSE(marker_problem(b + "\n" + e + "\n" + b + "\n" + e + "\n").empty());
+}
+
+// ---- The `learn plan` command line ----
+namespace {
+using rtdyna::testing::ProgramRun;
+ProgramRun plan(const std::string& args) { return rtdyna::testing::run_program("learn", "plan " + args); }
+void check_refused(const std::string& args, const std::string& names) {
+    const ProgramRun r = plan(args);
+    const std::string what = args + ": " + r.out;
+    LONGS_EQUAL_TEXT(2, r.status, what.c_str());
+    CHECK_TEXT(r.out.find(names) != std::string::npos, what.c_str());
+    CHECK_TEXT(r.out.find("mkdir") == std::string::npos, what.c_str());  // no line printed
+}
+}  // namespace
+
+TEST_GROUP(LearnPlanCli){};
+
+TEST(LearnPlanCli, an_empty_dir_or_bin_is_refused_and_no_line_writes_under_the_root) {
+    check_refused("--dir ''", "--dir is empty");
+    check_refused("--bin ''", "--bin is empty");
+    check_refused("--dir \"$(printf '/tmp/a\\nb')\"", "--dir contains a newline");
+    check_refused("--dir /etc/passwd", "--dir '/etc/passwd' is not a folder");
+}
+
+TEST(LearnPlanCli, figure6_K_below_1_or_given_twice_is_refused) {
+    check_refused("--fig6-k 0", "--fig6-k values must be >= 1 (got 0)");
+    check_refused("--fig6-k 100,-5", "--fig6-k values must be >= 1 (got -5)");
+    check_refused("--fig6-k 100,300,100", "--fig6-k lists K 100 twice");
+}
+
+TEST(LearnPlanCli, fig6_runs_below_1_is_refused_not_taken_for_runs) {
+    check_refused("--fig6-runs 0", "--fig6-runs must be >= 1 (got 0)");
+    check_refused("--fig6-runs -3", "--fig6-runs must be >= 1 (got -3)");
+    // Not given: --runs (2 rows x 2 tasks x 4 runs); given: its own count.
+    ProgramRun r = plan("--rows fig6-lwr-K100,fig6-perfect-K100 --fig6-k 100 --runs 4 --count");
+    CHECK_EQUAL("16\n", r.out);
+    r = plan("--rows fig6-lwr-K100,fig6-perfect-K100 --fig6-k 100 --runs 4 --fig6-runs 1 --count");
+    CHECK_EQUAL("4\n", r.out);
+}
+
+TEST(LearnPlanCli, an_empty_list_or_item_is_a_named_error_not_all_or_the_default) {
+    for (const char* flag : {"--rows", "--tasks", "--max-time", "--fig6-k"}) {
+        check_refused(std::string(flag) + " ''", flag);
+        check_refused(std::string(flag) + " ,", flag);
+    }
+    check_refused("--rows sarsa,", "--rows needs comma-separated items, none empty (got 'sarsa,')");
+    check_refused("--tasks ,pendulum", "--tasks needs comma-separated items");
+    check_refused("--max-time 60,,sarsa=default", "--max-time needs comma-separated items");
+}
+
+TEST(LearnPlanCli, a_max_time_given_twice_for_the_same_rows_is_refused) {
+    check_refused("--max-time 60,70", "--max-time gives SECONDS twice");
+    check_refused("--max-time sarsa=60,dyna=10,sarsa=default", "--max-time gives row 'sarsa' twice");
+}
+
+TEST(LearnPlanCli, a_selection_of_no_cell_is_refused) {
+    check_refused("--rows sogp --tasks twolink", "select no cell");
+    check_refused("--rows fig6 --tasks cartpole", "select no cell");
+}
+
+TEST(LearnPlanCli, a_plan_that_cannot_be_written_out_exits_1) {
+    // A group, so that only stdout goes to the full device (run_command adds 2>&1 after it).
+    const ProgramRun r = rtdyna::testing::run_command("{ " + rtdyna::testing::program_command("learn") +
+                                                      " plan --rows sarsa --runs 2 > /dev/full; }");
+    LONGS_EQUAL_TEXT(1, r.status, r.out.c_str());
+    CHECK_TEXT(r.out.find("learn plan: cannot write the output") != std::string::npos, r.out.c_str());
 }
