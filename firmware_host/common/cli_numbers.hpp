@@ -1,8 +1,8 @@
 #pragma once
 // Numbers on every program's command line (CLI11): refuse_malformed_numbers(app) makes each
 // floating-point option refuse nan and inf, and each unsigned one refuse a negative or too large
-// value, with a ParseError naming the option; at_least(min) is a lower bound with a readable
-// message. Setup code only.
+// value, with a ParseError naming the option; at_least(min) and above(min) are lower bounds with
+// a readable message. Setup code only.
 //
 // Why one pass over the options and not a check per option: CLI11 2.1 reads "nan" as a double,
 // and a NaN passes every range check (each comparison is false), so a `--duration-s nan` ran for
@@ -47,19 +47,23 @@ inline std::string unsigned_in_range(std::string& s) {
 
 }  // namespace cli_numbers_detail
 
-// A check for an option with only a lower bound: "must be >= 1 (got 0)". CLI11's PositiveNumber
-// and NonNegativeNumber print their upper bound, DBL_MAX, as 310 digits.
-inline CLI::Validator at_least(double min) {
+// Checks for an option with only a lower bound: at_least(0) is ">= 0", above(0) "> 0", shown in
+// --help and in the error ("must be >= 1 (got 0)"). CLI11's NonNegativeNumber and PositiveNumber
+// are ranges up to DBL_MAX, and their message printed it in 310 digits.
+inline CLI::Validator lower_bound(double min, bool strict) {
+    char rule[40];
+    std::snprintf(rule, sizeof rule, "%s %g", strict ? ">" : ">=", min);
+    const std::string r = rule;
     return CLI::Validator(
-        [min](std::string& s) -> std::string {
+        [min, strict, r](std::string& s) -> std::string {
             double v = 0;
-            if (!cli_numbers_detail::whole_double(s, v) || v >= min) return {};  // CLI11 names a non-number
-            char bound[32];
-            std::snprintf(bound, sizeof bound, "%g", min);
-            return std::string("must be >= ") + bound + " (got " + s + ")";
+            if (!cli_numbers_detail::whole_double(s, v)) return {};  // CLI11's conversion names it
+            return (strict ? v > min : v >= min) ? "" : "must be " + r + " (got " + s + ")";
         },
-        "");
+        r);
 }
+inline CLI::Validator at_least(double min) { return lower_bound(min, false); }
+inline CLI::Validator above(double min) { return lower_bound(min, true); }
 
 // After every option of `app` and its subcommands is added, before app.parse(). Type names are
 // CLI11's: FLOAT for float and double (also inside [FLOAT,FLOAT] and FLOAT ...), UINT for the

@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "firmware_host/common/output_file.hpp"
 #include "firmware_host/learn/choice.hpp"
 #include "firmware_host/learn/commands.hpp"
 #include "firmware_host/learn/report_core.hpp"
@@ -241,12 +242,7 @@ int plan_command() {
 std::string read_md(const std::string& md, std::string& doc) {
     namespace fs = std::filesystem;
     std::error_code ec;
-    if (md.empty()) return "--md is empty";
-    if (fs::is_directory(md, ec)) return "--md '" + md + "' is a folder, not a markdown file";
-    const fs::path parent = fs::path(md).parent_path();
-    const std::string folder = parent.empty() ? "." : parent.string();
-    if (!fs::is_directory(folder, ec)) return "--md '" + md + "': no folder '" + folder + "'";
-    if (access(folder.c_str(), W_OK) != 0) return "--md '" + md + "': its folder '" + folder + "' is not writable";
+    if (std::string e = output_file_problem(md); !e.empty()) return "--md: " + e;
     doc.clear();
     if (!fs::exists(md, ec)) return {};
     const std::optional<std::string> text = read_whole_file(md);

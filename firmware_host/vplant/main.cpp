@@ -50,22 +50,8 @@ struct Options {
     double status_every = 1.0;
 };
 
-// A lower bound alone. CLI11's NonNegativeNumber and PositiveNumber are ranges up to DBL_MAX,
-// and their message printed it in 310 digits.
-CLI::Validator at_least(double lo, bool or_equal) {
-    char rule[32];
-    std::snprintf(rule, sizeof rule, "%s %g", or_equal ? ">=" : ">", lo);
-    const std::string r = rule;
-    return CLI::Validator(
-        [lo, or_equal, r](std::string& s) -> std::string {
-            double v = 0;
-            if (!CLI::detail::lexical_cast(s, v)) return "not a number: " + s;
-            return (or_equal ? v >= lo : v > lo) ? "" : "must be " + r + ": " + s;
-        },
-        r);
-}
-const CLI::Validator kNonNegative = at_least(0, true);
-const CLI::Validator kPositive = at_least(0, false);
+const CLI::Validator kNonNegative = rtdyna::fw::at_least(0);
+const CLI::Validator kPositive = rtdyna::fw::above(0);
 
 int64_t mono_ns() {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();

@@ -71,11 +71,11 @@ TEST_GROUP(LearnReportCli) {
 
 TEST(LearnReportCli, a_bad_md_is_a_named_error_before_any_figure_and_leaves_no_temporary_file) {
     fs::create_directories(dir + "/sub");
-    check_refused("res --md sub --figures figs", "--md 'sub' is a folder");
+    check_refused("res --md sub --figures figs", "--md: 'sub' is a folder");
     CHECK_FALSE(fs::exists(dir + "/sub.tmp"));
-    check_refused("res --md '' --figures figs", "--md is empty");
+    check_refused("res --md '' --figures figs", "--md: needs a file name");
     CHECK_FALSE(fs::exists(dir + "/.tmp"));
-    check_refused("res --md nowhere/R.md --figures figs", "--md 'nowhere/R.md': no folder 'nowhere'");
+    check_refused("res --md nowhere/R.md --figures figs", "--md: 'nowhere/R.md': its folder 'nowhere'");
     write_file(dir + "/lone.md", "intro\n<!-- table2:begin -->\nold\nthe rest of the file\n");
     check_refused("res --md lone.md --figures figs", "--md 'lone.md': needs no markers or one");
     CHECK_EQUAL("intro\n<!-- table2:begin -->\nold\nthe rest of the file\n", text_of(dir + "/lone.md"));
