@@ -59,7 +59,9 @@ bool ControlCycle::tick(const rt::CycleInfo& c) noexcept {
         finish(StopReason::Signal);
         return false;
     }
-    if (p_.max_ticks > 0 && tick_ >= p_.max_ticks) {
+    // The tick whose period would end at or past the duration is the last one (as many ticks as
+    // duration / tick when none overruns).
+    if (p_.duration_ns > 0 && c.deadline_ns - t0_ns_ + p_.tick_ns >= p_.duration_ns) {
         finish(StopReason::Duration);
         return false;
     }

@@ -51,7 +51,9 @@ struct CycleDeps {
 struct CycleParams {
     int ticks_per_step = 1;         // act every n-th tick
     int64_t tick_ns = 30'000'000;
-    uint64_t max_ticks = 0;         // 0: until stopped
+    // Wall time from the first tick's deadline, 0: until stopped. Time, not a tick count: the
+    // loop skips the deadlines of an overrun, so a count of ticks would run late by the overruns.
+    int64_t duration_ns = 0;
     int steps_per_trial = 100;      // trial_s / control_step_s (a time-out, not terminal)
     int test_every = 1;             // a test trial after every N learning trials
     double limit_penalty = 0.0;     // NaN: a limit hit ends the episode as a time-out

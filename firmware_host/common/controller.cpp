@@ -1,6 +1,7 @@
 // Setup, supervision and shutdown of an rtdyna run (main thread). See controller.hpp.
 #include "firmware_host/common/controller.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -68,6 +69,21 @@ uint64_t llfqi_updates(const void* ctx) noexcept {
     return ctx ? static_cast<const learner::LlfqiAgent*>(ctx)->evaluator_updates() : 0;
 }
 
+// A board that streams its state (rig protocol, ODrive) sends one every state period: a watchdog
+// that calls the state stale after fewer ticks than fit in that period trips between any two
+// states, so it never lets an episode start (a 1.1 ms control step with the default 3 stale
+// cycles: 3.3 ms against the pendulum board's 5 ms). A Dynamixel rig answers every poll.
+std::string stale_window_problem(const boards::BoardConfig& board, int stale_cycles, int64_t tick_ns) {
+    if (board.protocol == boards::Protocol::Dynamixel) return "";
+    const int64_t window_ns = int64_t{stale_cycles} * tick_ns;
+    if (window_ns > board.state_period_ns) return "";
+    const int64_t need = board.state_period_ns / tick_ns + 1;
+    return "the watchdog's stale window, watchdog.stale_cycles (--stale-cycles) " + std::to_string(stale_cycles) +
+           " x the tick of " + std::to_string(tick_ns / 1000) + " us, is not longer than the board's state period of " +
+           std::to_string(board.state_period_ns / 1000) + " us: every state would come too late; give --stale-cycles " +
+           std::to_string(need) + " or more, or a longer tick (--tick-us, --control-step-s)";
+}
+
 void line(std::FILE* f, const std::string& s) {
     if (!f) return;
     std::fputs(s.c_str(), f);
@@ -82,6 +98,9 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
         line(hooks.err, "rtdyna: error: " + msg);
         return code;
     };
+
+    // The flags' checks hold for a Config built in code too (tests, other front ends).
+    if (auto e = validate(cfg)) return fail(2, std::string(to_string(e->kind)) + ": " + e->message);
 
     // --- Task and learning parameters -------------------------------------------------------
     const TaskEntry* task = task_for_board(cfg.run.board);
@@ -104,7 +123,21 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     const int ncpu = std::max(1, static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)));
     const int ctl_cpu = cfg.run.cpu >= 0 ? cfg.run.cpu : ncpu - 1;
     if (ctl_cpu >= ncpu) return fail(2, "--cpu " + std::to_string(ctl_cpu) + ": this machine has " + std::to_string(ncpu) + " cores");
-    const int planners = cfg.run.algo == Algo::Sarsa ? 0 : (cfg.run.planners >= 0 ? cfg.run.planners : std::max(1, ncpu - 1));
+    // The default (every other core) within the algorithm's limit, on a machine with more cores.
+    const int max_planners = llfqi_run ? kMaxLlfqiEvaluators : kMaxDynaPlanners;
+    const int planners = cfg.run.algo == Algo::Sarsa ? 0
+                         : cfg.run.planners >= 0     ? cfg.run.planners
+                                                     : std::clamp(ncpu - 1, 1, max_planners);
+    // The board's timing against the tick, before anything is set up (its board config file's
+    // errors come here too).
+    RigOptions ropt = hooks.rig;
+    if (ropt.board_config.empty()) ropt.board_config = cfg.run.board_config;
+    {
+        boards::BoardConfig board;
+        if (const std::string e = resolve_board_config(cfg, ropt, board); !e.empty()) return fail(2, e);
+        if (const std::string e = stale_window_problem(board, cfg.watchdog.stale_cycles, tick_ns); !e.empty())
+            return fail(2, e);
+    }
 
     // --- Learner: weight table, Q, SARSA(lambda), DYNA (or LLFQI) -----------------------------
     const std::size_t table_size = std::size_t{1} << cfg.run.table_bits;
@@ -213,8 +246,6 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
 
     // --- Rig ------------------------------------------------------------------------------------
     Rig rig;
-    RigOptions ropt = hooks.rig;
-    if (ropt.board_config.empty()) ropt.board_config = cfg.run.board_config;
     // The virtual board runs below the control thread's priority (never above it).
     if (ropt.vboard_prio > 0) ropt.vboard_prio = std::max(1, std::min(ropt.vboard_prio, cfg.run.prio - 1));
     if (const std::string e = open_rig(cfg, *task, ropt, rig); !e.empty()) return fail(2, e);
@@ -249,7 +280,7 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     CycleParams cp;
     cp.ticks_per_step = static_cast<int>(step_ns / tick_ns);
     cp.tick_ns = tick_ns;
-    cp.max_ticks = cfg.run.duration_s > 0 ? static_cast<uint64_t>(std::llround(cfg.run.duration_s * 1e9 / static_cast<double>(tick_ns))) : 0;
+    cp.duration_ns = static_cast<int64_t>(std::llround(cfg.run.duration_s * 1e9));
     cp.steps_per_trial = steps_per_trial;
     cp.test_every = cfg.run.test_every;
     cp.limits = cfg.limits;
@@ -427,15 +458,22 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     s.foreign_frames = rig.driver->counters().foreign_frames;
     s.decode_errors = rig.driver->counters().decode_error_total();
 
+    // A result that could not be written fails the run (exit 1), as a failed checkpoint does.
+    bool results_ok = ckr.ok();
     std::string err;
-    if (!write_summary_json(s, cfg.run.log_dir + "/summary.json", err)) line(hooks.err, "rtdyna: warning: " + err);
+    if (!write_summary_json(s, cfg.run.log_dir + "/summary.json", err)) {
+        line(hooks.err, "rtdyna: error: " + err);
+        results_ok = false;
+    }
     if (hooks.make_plots) {
         const ReportResult rr = make_report(cfg.run.log_dir);
         if (rr.ok) s.plots = rr.plots;
         else line(hooks.err, "rtdyna: warning: " + rr.message);
     }
-    if (!cfg.run.summary_json.empty() && !write_summary_json(s, cfg.run.summary_json, err))
+    if (!cfg.run.summary_json.empty() && !write_summary_json(s, cfg.run.summary_json, err)) {
         line(hooks.err, "rtdyna: error: " + err);
+        results_ok = false;
+    }
     if (hooks.out) {
         std::fputs(summary_text(s).c_str(), hooks.out);
         std::fflush(hooks.out);
@@ -451,7 +489,7 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
                                std::to_string(cfg.reset.timeout_s) + " s; motors zeroed");
         default: break;
     }
-    return ckr.ok() ? 0 : 1;
+    return results_ok ? 0 : 1;
 }
 
 }  // namespace rtdyna::fw

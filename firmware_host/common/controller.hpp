@@ -39,8 +39,8 @@ struct ControllerHooks {
 double default_rise_threshold(const std::string& task) noexcept;
 
 // Runs one controller session. Returns the exit status: 0 (duration reached or stopped by a
-// signal, checkpoint written), 1 (watchdog gave up, reset timeout, checkpoint failure),
-// 2 (bad configuration, refused checkpoint, missing real-time privileges without --best-effort).
+// signal, checkpoint written), 1 (watchdog gave up, reset timeout, the checkpoint or a
+// summary not written), 2 (bad configuration, refused checkpoint, missing real-time privileges without --best-effort).
 int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* summary = nullptr);
 
 }  // namespace rtdyna::fw

@@ -45,32 +45,33 @@ void make_vboard(const Config& cfg, const TaskEntry& task, const RigOptions& opt
 }
 }  // namespace
 
+std::string resolve_board_config(const Config& cfg, const RigOptions& opt, boards::BoardConfig& board) {
+    const bool serial = cfg.run.bus.rfind("serial:", 0) == 0;
+    const boards::Protocol proto = serial ? boards::Protocol::Dynamixel : boards::Protocol::Rig;
+    // A CAN rig whose boards do not speak the rig protocol may still be ODrive-driven.
+    if (!boards::default_board_config(cfg.run.board, proto, board) &&
+        (serial || !boards::default_board_config(cfg.run.board, boards::Protocol::Odrive, board)))
+        return "board '" + cfg.run.board + "' has no " + boards::to_string(proto) + " configuration" +
+               (serial ? "" : " (a serial:... bus for its Dynamixel servos?)");
+    if (!opt.board_config.empty()) {
+        const std::string e = boards::load_board_config(opt.board_config, board);
+        if (!e.empty()) return e;
+    }
+    board.node = static_cast<uint8_t>(cfg.run.node_id);
+    if (opt.state_period_ns > 0) board.state_period_ns = opt.state_period_ns;
+    return boards::validate(board);
+}
+
 std::string open_rig(const Config& cfg, const TaskEntry& task, const RigOptions& opt, Rig& rig) {
     const std::string& spec = cfg.run.bus;
     const bool serial = spec.rfind("serial:", 0) == 0;
-    boards::Protocol proto = serial ? boards::Protocol::Dynamixel : boards::Protocol::Rig;
-    if (!boards::default_board_config(cfg.run.board, proto, rig.board)) {
-        // A CAN rig whose boards do not speak the rig protocol may still be ODrive-driven.
-        if (serial || !boards::default_board_config(cfg.run.board, boards::Protocol::Odrive, rig.board))
-            return "board '" + cfg.run.board + "' has no " + boards::to_string(proto) + " configuration" +
-                   (serial ? "" : " (a serial:... bus for its Dynamixel servos?)");
-        proto = boards::Protocol::Odrive;
-    }
-    if (!opt.board_config.empty()) {
-        const std::string e = boards::load_board_config(opt.board_config, rig.board);
-        if (!e.empty()) return e;
-        proto = rig.board.protocol;
-    }
-    rig.board.node = static_cast<uint8_t>(cfg.run.node_id);
-    if (opt.state_period_ns > 0) rig.board.state_period_ns = opt.state_period_ns;
-    if (const std::string e = boards::validate(rig.board); !e.empty()) return e;
+    if (const std::string e = resolve_board_config(cfg, opt, rig.board); !e.empty()) return e;
+    const boards::Protocol proto = rig.board.protocol;
 
-    const bool on_pty = spec == "serial:pty" || spec.rfind("slcan:pty", 0) == 0;
-    // --virtual-board on a pty: the board runs in this process on the pty's other side (as the
-    // SLCAN adapter, or as the Dynamixel servos): the serial path end to end, one program.
-    const bool virtual_on_pty = on_pty && cfg.run.virtual_board;
-    if (cfg.run.virtual_board && !on_pty && spec != "loopback" && spec.rfind("loopback:", 0) != 0)
-        return "--virtual-board needs --bus slcan:pty or serial:pty (on " + spec + " the board is the rig itself)";
+    // --virtual-board on a pty (validate() refuses it elsewhere): the board runs in this process
+    // on the pty's other side (as the SLCAN adapter, or as the Dynamixel servos): the serial path
+    // end to end, one program.
+    const bool virtual_on_pty = bus_takes_virtual_board(spec) && cfg.run.virtual_board;
     if (serial) {
         if (proto != boards::Protocol::Dynamixel) return "a serial bus needs the dynamixel protocol";
         hal::OpenInfo info;

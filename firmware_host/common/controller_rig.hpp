@@ -55,6 +55,12 @@ struct RigOptions {
     int vboard_prio = 70;          // SCHED_FIFO priority of that thread (0: normal scheduling)
 };
 
+// The board's wiring, scaling and timing for cfg's board on cfg's bus: its defaults for the
+// bus's protocol, then opt.board_config, the node id and opt.state_period_ns. "" on success,
+// else one line naming the problem. open_rig uses it; run_controller too, to check the timing
+// against the tick before anything starts.
+std::string resolve_board_config(const Config& cfg, const RigOptions& opt, boards::BoardConfig& board);
+
 // Opens the bus given by cfg.run.bus, the driver, and on loopback a virtual board of the task's
 // plant. "" on success, else one line naming the problem.
 std::string open_rig(const Config& cfg, const TaskEntry& task, const RigOptions& opt, Rig& rig);

@@ -70,6 +70,7 @@ ReportResult make_report(const std::string& dir, const std::string& gnuplot) {
     const bool have_eps = exists(eps), have_hist = exists(hist);
     if (!have_eps && !have_hist) {
         r.message = "report: " + dir + " has neither episodes.csv nor latency.hist (not an rtdyna log folder?)";
+        r.not_a_log_folder = true;
         return r;
     }
     std::ostringstream gp;

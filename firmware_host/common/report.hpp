@@ -12,6 +12,7 @@ struct ReportResult {
     bool ok = false;
     std::string message;  // the PNGs written, or what went wrong (one line)
     std::string plots;    // comma-separated paths of the PNGs written
+    bool not_a_log_folder = false;  // dir has no rtdyna log: a bad argument, not a failure
 };
 
 // gnuplot: the program to run ("gnuplot" from PATH by default).

@@ -3,12 +3,14 @@
 // with a default.
 #include "firmware_host/common/run_config.hpp"
 
+#include <algorithm>
 #include <functional>
 #include <numbers>
 #include <sstream>
 #include <vector>
 
 #include "boards/toml_text.hpp"
+#include "firmware_host/common/summary.hpp"
 #include "learner/test_trial_data_names.hpp"
 
 namespace rtdyna::fw {
@@ -48,11 +50,13 @@ std::optional<ConfigError> apply_board_defaults(Config& cfg, const std::string& 
     if (board == "pendulum") {
         // Section V-A1: u in {-3, 0, 3} V. The weight reaches ~22 rad/s falling from the top;
         // well above that the plate is spinning, not swinging.
+        l.actuators = 1, l.joints = 1;
         l.command_max = {3.0, kUnlimited};
         l.velocity_max = {40.0, kUnlimited, kUnlimited};
     } else if (board == "twolink") {
         // Section V-B2: the real arm's workspace [-1.25, 1.25] rad with penalty -100 (Section V-A2
         // torques 1.5 and 1 Nm).
+        l.actuators = 2, l.joints = 2;
         l.command_max = {1.5, 1.0};
         l.position_min = {-1.25, -1.25, -kUnlimited};
         l.position_max = {1.25, 1.25, kUnlimited};
@@ -61,12 +65,14 @@ std::optional<ConfigError> apply_board_defaults(Config& cfg, const std::string& 
     } else if (board == "cartpole") {
         // Section V-A4: F = +-10 N, track [-2.4, 2.4] m ends the trial with -1e4; the safety limit
         // sits just beyond the task's so the task's own termination comes first.
+        l.actuators = 1, l.joints = 2;
         l.command_max = {10.0, kUnlimited};
         l.position_min = {-2.5, -kUnlimited, -kUnlimited};
         l.position_max = {2.5, kUnlimited, kUnlimited};
         l.velocity_max = {10.0, 8 * pi, kUnlimited};
     } else if (board == "cartdoublepole") {
         // Section V-A3: track [-2.4, 2.4] m, poles within 0.7 rad end the episode (task's).
+        l.actuators = 1, l.joints = 3;
         l.command_max = {10.0, kUnlimited};
         l.position_min = {-2.5, -kUnlimited, -kUnlimited};
         l.position_max = {2.5, kUnlimited, kUnlimited};
@@ -102,20 +108,20 @@ public:
 
     std::optional<ConfigError> error;
 
-    void number(const char* key, double& out, double lo, double hi) {
+    void number(const char* key, double& out, double lo, double hi, bool lo_open = false) {
         const toml::node* n = take(key);
         if (!n || error) return;
         double v;
         if (auto i = n->as_integer()) v = static_cast<double>(i->get());
         else if (auto f = n->as_floating_point()) v = f->get();
         else return wrong_type(key, "a number", *n);
-        check_range(key, v, lo, hi);
+        check_range(key, v, lo, hi, lo_open);
         if (!error) out = v;
     }
-    void optional_number(const char* key, std::optional<double>& out, double lo, double hi) {
+    void optional_number(const char* key, std::optional<double>& out, double lo, double hi, bool lo_open = false) {
         double v = 0;
         if (!t_.get(key)) { take(key); return; }
-        number(key, v, lo, hi);
+        number(key, v, lo, hi, lo_open);
         if (!error) out = v;
     }
     template <typename Int>
@@ -159,16 +165,19 @@ public:
         for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
         error = ConfigError{ConfigError::Kind::BadValue, where(key) + " = \"" + s + "\" is not one of: " + list};
     }
-    // An array of numbers of at most N entries (fewer: the rest keep their values).
+    // An array of exactly `count` numbers, one per `what` of the board (entries past count are
+    // not used). lo_open: lo is out of range too.
     template <std::size_t N>
-    void numbers(const char* key, std::array<double, N>& out, double lo, double hi) {
+    void numbers(const char* key, std::array<double, N>& out, int count, const char* what, double lo, double hi,
+                 bool lo_open = false) {
         const toml::node* n = take(key);
         if (!n || error) return;
         auto a = n->as_array();
         if (!a) return wrong_type(key, "an array of numbers", *n);
-        if (a->size() > N) {
-            error = ConfigError{ConfigError::Kind::OutOfRange,
-                                where(key) + " has " + std::to_string(a->size()) + " entries, at most " + std::to_string(N)};
+        if (a->size() != static_cast<std::size_t>(count)) {
+            error = ConfigError{ConfigError::Kind::OutOfRange, where(key) + " has " + std::to_string(a->size()) +
+                                                                   " entries: the board has " + std::to_string(count) +
+                                                                   " " + what + (count == 1 ? "" : "s")};
             return;
         }
         std::array<double, N> tmp = out;
@@ -179,7 +188,7 @@ public:
             else if (auto f = e.as_floating_point()) v = f->get();
             else return wrong_type(key, "an array of numbers", e);
             const std::string k = std::string(key) + "[" + std::to_string(i) + "]";
-            check_range(k.c_str(), v, lo, hi);
+            check_range(k.c_str(), v, lo, hi, lo_open);
             if (error) return;
             tmp[i] = v;
         }
@@ -211,10 +220,11 @@ private:
         error = ConfigError{ConfigError::Kind::WrongType,
                             where(key) + " must be " + expected + ", not " + type_name(got)};
     }
-    void check_range(const char* key, double v, double lo, double hi) {
-        if (std::isnan(v) || v < lo || v > hi) {
+    // lo_open: lo itself is out of range too.
+    void check_range(const char* key, double v, double lo, double hi, bool lo_open = false) {
+        if (std::isnan(v) || v < lo || (lo_open && v == lo) || v > hi) {
             std::ostringstream os;
-            os << where(key) << " = " << v << " is out of range [" << lo << ", " << hi << "]";
+            os << where(key) << " = " << v << " is out of range " << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
             error = ConfigError{ConfigError::Kind::OutOfRange, os.str()};
         }
     }
@@ -262,14 +272,19 @@ std::optional<ConfigError> apply_keys(Config& cfg, const std::string& text, cons
         r.string("board", cfg.run.board);
         r.string("bus", cfg.run.bus);
         r.choice("algo", {"dyna", "sarsa", "llfqi"}, [&](const std::string& s) { cfg.run.algo = *parse_algo(s); });
-        r.integer("planners", cfg.run.planners, -1, 256);
+        r.integer("planners", cfg.run.planners, -1, std::max(kMaxDynaPlanners, kMaxLlfqiEvaluators));
         r.integer("cpu", cfg.run.cpu, -1, 4095);
         r.integer("prio", cfg.run.prio, 1, 99);
         r.number("duration_s", cfg.run.duration_s, 0.0, 1e9);
         r.integer("tick_us", cfg.run.tick_us, 0, 10'000'000);
+        if (const std::string m = tick_us_problem(cfg.run.tick_us); !r.error && !m.empty())
+            return ConfigError{ConfigError::Kind::OutOfRange, "'run.tick_us' in " + source + " = " + m};
         r.string("log_dir", cfg.run.log_dir);
         r.string("resume", cfg.run.resume);
         r.string("summary_json", cfg.run.summary_json);
+        if (!r.error && t->get("summary_json") && cfg.run.summary_json.empty())
+            return ConfigError{ConfigError::Kind::BadValue,
+                               "'run.summary_json' in " + source + " is empty (leave the key out for no JSON summary)"};
         r.integer("seed", cfg.run.seed, 0, INT64_MAX);
         r.boolean("best_effort", cfg.run.best_effort);
         r.number("checkpoint_every_s", cfg.run.checkpoint_every_s, 0.0, 1e9);
@@ -285,10 +300,12 @@ std::optional<ConfigError> apply_keys(Config& cfg, const std::string& text, cons
     }
     if (auto* t = root["limits"].as_table()) {
         TableReader r(*t, "limits", source);
-        r.numbers("command_max", cfg.limits.command_max, 0.0, inf);
-        r.numbers("position_min", cfg.limits.position_min, -inf, inf);
-        r.numbers("position_max", cfg.limits.position_max, -inf, inf);
-        r.numbers("velocity_max", cfg.limits.velocity_max, 0.0, inf);
+        // A command or speed limit of 0 would stop every step: above 0.
+        const int actuators = cfg.limits.actuators, joints = cfg.limits.joints;
+        r.numbers("command_max", cfg.limits.command_max, actuators, "actuator", 0.0, inf, true);
+        r.numbers("position_min", cfg.limits.position_min, joints, "joint", -inf, inf);
+        r.numbers("position_max", cfg.limits.position_max, joints, "joint", -inf, inf);
+        r.numbers("velocity_max", cfg.limits.velocity_max, joints, "joint", 0.0, inf, true);
         r.number("penalty", cfg.limits.penalty, -inf, inf);
         r.finish();
         if (r.error) return r.error;
@@ -308,9 +325,11 @@ std::optional<ConfigError> apply_keys(Config& cfg, const std::string& text, cons
     if (auto* t = root["reset"].as_table()) {
         TableReader r(*t, "reset", source);
         r.number("timeout_s", cfg.reset.timeout_s, 0.01, 600.0);
-        r.number("settle_velocity", cfg.reset.settle_velocity, 0.0, inf);
-        r.number("settle_position", cfg.reset.settle_position, 0.0, inf);
-        r.number("kp", cfg.reset.kp, 0.0, 1e6);
+        // A tolerance of 0 is never met and a kp of 0 never moves the rig: every reset would
+        // end in ResetTimeout.
+        r.number("settle_velocity", cfg.reset.settle_velocity, 0.0, inf, true);
+        r.number("settle_position", cfg.reset.settle_position, 0.0, inf, true);
+        r.number("kp", cfg.reset.kp, 0.0, 1e6, true);
         r.number("kd", cfg.reset.kd, 0.0, 1e6);
         r.finish();
         if (r.error) return r.error;
@@ -319,7 +338,7 @@ std::optional<ConfigError> apply_keys(Config& cfg, const std::string& text, cons
         TableReader r(*t, "learner", source);
         r.optional_number("gamma", cfg.learner.gamma, 0.0, 1.0);
         r.optional_number("lambda", cfg.learner.lambda, 0.0, 1.0);
-        r.optional_number("alpha", cfg.learner.alpha, 0.0, 1.0);
+        r.optional_number("alpha", cfg.learner.alpha, 0.0, 1.0, true);  // a step size of 0 learns nothing
         r.optional_number("epsilon", cfg.learner.epsilon, 0.0, 1.0);
         r.optional_number("planning_alpha_ratio", cfg.learner.planning_alpha_ratio, 0.0, 1.0);
         std::vector<std::string> names;
@@ -383,6 +402,30 @@ std::optional<ConfigError> load_config(Config& cfg, const std::vector<std::strin
     return std::nullopt;
 }
 
+std::string tick_us_problem(int64_t tick_us) {
+    if (tick_us == 0 || tick_us >= kMinTickUs) return "";
+    return std::to_string(tick_us) + " is below the shortest tick of " + std::to_string(kMinTickUs) +
+           " us that a tick's work fits in (0: one tick per control step)";
+}
+
+bool bus_takes_virtual_board(const std::string& bus) noexcept {
+    return bus == "serial:pty" || bus.rfind("slcan:pty", 0) == 0;
+}
+
+namespace {
+
+// The planner (DYNA) or evaluator (LLFQI) count against the algorithm's limits; SARSA plans not.
+std::optional<std::string> planners_problem(const RunSettings& r) {
+    if (r.planners < 0 || r.algo == Algo::Sarsa) return std::nullopt;  // -1: the default, clamped at run time
+    const bool llfqi = r.algo == Algo::Llfqi;
+    const int lo = llfqi ? kMinLlfqiEvaluators : 0, hi = llfqi ? kMaxLlfqiEvaluators : kMaxDynaPlanners;
+    if (r.planners >= lo && r.planners <= hi) return std::nullopt;
+    return "run.planners (--planners) = " + std::to_string(r.planners) + " is out of range for --algo " +
+           to_string(r.algo) + ": [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+}
+
+}  // namespace
+
 std::optional<ConfigError> validate(const Config& cfg) {
     const auto bad = [](std::string m) { return ConfigError{ConfigError::Kind::BadValue, std::move(m)}; };
     for (int j = 0; j < kMaxJoints; ++j)
@@ -391,6 +434,16 @@ std::optional<ConfigError> validate(const Config& cfg) {
                        std::to_string(j) + "]");
     if (cfg.run.bus.empty()) return bad("run.bus is empty (loopback, vcan0, slcan:/dev/..., serial:/dev/...)");
     if (cfg.run.log_dir.empty()) return bad("run.log_dir is empty");
+    if (auto m = planners_problem(cfg.run)) return bad(*m);
+    if (cfg.run.virtual_board && !bus_takes_virtual_board(cfg.run.bus))
+        return bad("run.virtual_board: --virtual-board needs --bus slcan:pty or serial:pty, not " +
+                   boards::one_line(cfg.run.bus) +
+                   (cfg.run.bus.rfind("loopback", 0) == 0 ? " (loopback always has its virtual board)"
+                                                          : " (there the board is the rig itself)"));
+    if (!cfg.run.summary_json.empty()) {
+        const std::string m = output_file_problem(cfg.run.summary_json);
+        if (!m.empty()) return bad("run.summary_json (--summary-json): " + m);
+    }
     if (cfg.run.tick_us > 0 && cfg.run.control_step_s > 0) {
         const auto step_us = static_cast<long long>(std::llround(cfg.run.control_step_s * 1e6));
         if (step_us % cfg.run.tick_us != 0)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "learner/dyna_options.hpp"
+#include "learner/lwr_model.hpp"
 #include "learner/problem.hpp"
 
 namespace rtdyna::fw {
@@ -22,9 +23,29 @@ enum class OnFault : uint8_t { Wait, Exit };  // after a watchdog fault: wait fo
 inline constexpr double kUnlimited = std::numeric_limits<double>::infinity();
 inline constexpr int kMaxJoints = learner::kMaxStateDim / 2;  // state = [pos, vel] per joint
 
+// The shortest base tick (--tick-us, [run] tick_us) a run accepts. One tick drains the bus, steps
+// the watchdog and on an acting tick runs the SARSA step and sends the command: tens of
+// microseconds on the reference 2-core VM (wake-to-command p99 14-50 us), on top of a wake-up
+// latency of 20-50 us (p50). A shorter tick cannot be met: every tick overruns and the loop only
+// runs late (1 us: 999 999 overruns in 1 000 000 ticks, no episode).
+inline constexpr int kMinTickUs = 100;
+// "" for a tick_us the run accepts (0, or kMinTickUs and more); else why not ("V is below..."),
+// for the caller to put after the flag or the key and file.
+std::string tick_us_problem(int64_t tick_us);
+// Planning threads per algorithm. DYNA: the LWR model has kMaxReaders reader slots, one of them the
+// model thread's (learner/dyna.cpp); LLFQI: make_llfqi's 1 to 64 evaluators (learner/llfqi.cpp).
+inline constexpr int kMaxDynaPlanners = learner::LwrConfig::kMaxReaders - 1;
+inline constexpr int kMinLlfqiEvaluators = 1;
+inline constexpr int kMaxLlfqiEvaluators = 64;
+
 // Limits of a board. The state of every rig is [position, velocity] per joint (pendulum: [theta,
 // theta_dot]; cart-pole: [x, x_dot, theta, theta_dot]), so limits are given per joint.
 struct LimitsConfig {
+    // How many entries of the arrays the board has (apply_board_defaults): a file gives exactly
+    // these many, so a limit can never be left at a default by a short array or meant for an
+    // actuator the board does not have.
+    int actuators = learner::kMaxActionDim;
+    int joints = kMaxJoints;
     std::array<double, learner::kMaxActionDim> command_max{kUnlimited, kUnlimited};  // |u| per actuator
     std::array<double, kMaxJoints> position_min{-kUnlimited, -kUnlimited, -kUnlimited};
     std::array<double, kMaxJoints> position_max{kUnlimited, kUnlimited, kUnlimited};
@@ -109,6 +130,11 @@ std::optional<Algo> parse_algo(const std::string& s) noexcept;
 // The built-in defaults for a board name (limits from the paper's tasks). Unknown board: error.
 std::optional<ConfigError> apply_board_defaults(Config& cfg, const std::string& board);
 
+// Whether --virtual-board means anything on this bus: a pty (slcan:pty, serial:pty), whose
+// other side the virtual board takes. On loopback the virtual board is always there; on any
+// other bus the board is the rig itself.
+bool bus_takes_virtual_board(const std::string& bus) noexcept;
+
 // The board named in a TOML text ([run] board), without applying anything; "" when absent.
 std::optional<std::string> peek_board(const std::string& toml_text);
 
@@ -123,7 +149,8 @@ std::optional<ConfigError> apply_toml_file(Config& cfg, const std::string& path)
 std::optional<ConfigError> load_config(Config& cfg, const std::vector<std::string>& files,
                                        const std::optional<std::string>& board_override);
 
-// Cross-field checks after all layers (e.g. tick_us divides the control step).
+// Cross-field checks after all layers (e.g. tick_us divides the control step, planners within
+// the algorithm's limits), and that the --summary-json file can be written: before the run.
 std::optional<ConfigError> validate(const Config& cfg);
 
 }  // namespace rtdyna::fw

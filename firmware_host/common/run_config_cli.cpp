@@ -2,6 +2,8 @@
 // what the TOML files said, so "flags override the file" holds for every key with a flag.
 #include "firmware_host/common/run_config_cli.hpp"
 
+#include <algorithm>
+#include <cstdlib>
 #include <optional>
 
 #include <CLI/CLI.hpp>
@@ -42,17 +44,23 @@ CliResult parse_command_line(int argc, const char* const* argv) {
     auto* o_bus = app.add_option("--bus", bus, "loopback | vcan0 | slcan:/dev/ttyACM0 | serial:/dev/ttyUSB0 (default loopback)");
     auto* o_algo = app.add_option("--algo", algo, "dyna | sarsa | llfqi (default dyna; llfqi checkpoints its samples and their targets)")
                        ->check(CLI::IsMember({"dyna", "sarsa", "llfqi"}));
-    auto* o_planners = app.add_option("--planners", planners, "planning threads, llfqi: evaluators (default: every core but the control core)")
-                           ->check(CLI::Range(0, 256));
+    const std::string planner_limits = "dyna: 0 to " + std::to_string(kMaxDynaPlanners) + ", llfqi: " +
+                                       std::to_string(kMinLlfqiEvaluators) + " to " + std::to_string(kMaxLlfqiEvaluators);
+    auto* o_planners = app.add_option("--planners", planners, "planning threads, llfqi: evaluators (" + planner_limits +
+                                                                  "; default: every core but the control core)")
+                           ->check(CLI::Range(0, std::max(kMaxDynaPlanners, kMaxLlfqiEvaluators)));
     auto* o_cpu = app.add_option("--cpu", cpu, "core of the control thread (default: the last core)")->check(CLI::Range(0, 4095));
     auto* o_prio = app.add_option("--prio", prio, "SCHED_FIFO priority of the control thread (default 80)")->check(CLI::Range(1, 99));
     auto* o_dur = app.add_option("--duration-s", duration_s, "run time in seconds, 0 = until SIGINT (default 60)")
                       ->check(CLI::Range(0.0, 1e9));
-    auto* o_tick = app.add_option("--tick-us", tick_us, "base tick for I/O and safety; acts every n-th tick (default: control step)")
-                       ->check(CLI::Range(0, 10'000'000));
+    auto* o_tick = app.add_option("--tick-us", tick_us, "base tick for I/O and safety, 0 or at least " + std::to_string(kMinTickUs) +
+                                                         "; acts every n-th tick (default: control step)")
+                       ->check(CLI::Range(0, 10'000'000))
+                       ->check(CLI::Validator([](std::string& v) { return tick_us_problem(std::strtoll(v.c_str(), nullptr, 10)); }, ""));
     auto* o_log = app.add_option("--log-dir", log_dir, "folder for CSV logs, checkpoints, plots (default rtdyna-log)");
     auto* o_resume = app.add_option("--resume", resume, "continue learning from this checkpoint (llfqi only from an llfqi one, dyna/sarsa from dyna/sarsa)")->check(CLI::ExistingFile);
-    auto* o_json = app.add_option("--summary-json", summary_json, "also write the summary as JSON to this file");
+    auto* o_json = app.add_option("--summary-json", summary_json, "also write the summary as JSON to this file")
+                       ->check(CLI::Validator([](std::string& v) { return v.empty() ? std::string("empty file name") : std::string(); }, ""));
     auto* o_seed = app.add_option("--seed", seed, "random seed (default 1)");
     auto* o_be = app.add_flag("--best-effort", best_effort, "run without SCHED_FIFO/mlockall if not permitted; figures are marked");
     bool virtual_board = false;

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
         case CliResult::Mode::Report: {
             const ReportResult r = make_report(cli.report_dir);
             std::fprintf(r.ok ? stdout : stderr, "%s\n", r.message.c_str());
-            return r.ok ? 0 : 1;
+            return r.ok ? 0 : r.not_a_log_folder ? 2 : 1;
         }
         case CliResult::Mode::Run: break;
     }

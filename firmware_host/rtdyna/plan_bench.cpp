@@ -5,31 +5,66 @@
 // throughput the same planners reached while the control loop ran.
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <memory>
 #include <string>
 #include <thread>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
+
 #include "firmware_host/common/checkpoint.hpp"
+#include "firmware_host/common/cli_numbers.hpp"
+#include "firmware_host/common/run_config.hpp"
 #include "firmware_host/common/task_registry.hpp"
 #include "learner/dyna.hpp"
 #include "learner/weight_table.hpp"
 
+namespace {
+
+struct BenchArgs {
+    std::string path;
+    double seconds = 10.0;
+    int planners = 1;
+};
+
+// argv[1] is "plan-bench". CLI11, as rtdyna's own flags: a number with trailing characters, an
+// extra argument, nan or inf is an error naming it (exit 2), --help prints the usage (exit 0).
+// Returns -1 to go on, else the exit status.
+int parse_bench_args(int argc, char** argv, BenchArgs& a) {
+    using namespace rtdyna;
+    CLI::App app{"planning throughput without the control loop: the DYNA planners alone on a checkpoint's "
+                 "weight table and transitions",
+                 "rtdyna plan-bench"};
+    app.set_help_flag("-h,--help", "Print this help and exit");
+    app.add_option("CHECKPOINT", a.path, "checkpoint.bin of a DYNA or SARSA run")->required();
+    app.add_option("SECONDS", a.seconds, "how long the planners run (default 10)")->check(CLI::Range(0.001, 1e6));
+    app.add_option("PLANNERS", a.planners, "planning threads (default 1)")->check(CLI::Range(1, fw::kMaxDynaPlanners));
+    try {
+        fw::refuse_malformed_numbers(app);
+        app.parse(argc - 1, argv + 1);
+    } catch (const CLI::CallForHelp&) {
+        std::fputs(app.help().c_str(), stdout);
+        return 0;
+    } catch (const CLI::ParseError& e) {
+        std::string what = e.what();
+        for (auto& c : what)
+            if (c == '\n') c = ' ';
+        std::fprintf(stderr, "rtdyna: error: plan-bench: %s (see rtdyna plan-bench --help)\n", what.c_str());
+        return 2;
+    }
+    return -1;
+}
+
+}  // namespace
+
 int plan_bench(int argc, char** argv) {
     using namespace rtdyna;
-    if (argc < 3) {
-        std::fprintf(stderr, "usage: rtdyna plan-bench CHECKPOINT [SECONDS=10] [PLANNERS=1]\n");
-        return 2;
-    }
-    const std::string path = argv[2];
-    const double seconds = argc > 3 ? std::atof(argv[3]) : 10.0;
-    const int planners = argc > 4 ? std::atoi(argv[4]) : 1;
-    if (!(seconds > 0) || planners < 1) {
-        std::fprintf(stderr, "rtdyna: error: plan-bench needs SECONDS > 0 and PLANNERS >= 1\n");
-        return 2;
-    }
+    BenchArgs args;
+    if (const int rc = parse_bench_args(argc, argv, args); rc >= 0) return rc;
+    const std::string& path = args.path;
+    const double seconds = args.seconds;
+    const int planners = args.planners;
     fw::Checkpoint ck;
     const fw::CheckpointResult r = fw::read_checkpoint(path, ck);
     if (!r.ok()) {

@@ -67,10 +67,11 @@ struct Bench {
     std::unique_ptr<NoResetDriver> real;
 
     int board_ticks_per_tick = kBoardTicksPerTick;
+    int64_t skipped_ns = 0;  // time of the deadlines an overrun skips, added before every tick
 
     // fast_tick: a 1 ms base tick acting every 5th (--tick-us), the board's state every 2 ms.
     explicit Bench(LimitsConfig limits = {}, bool exit_on_fault = false, bool real_rig = false,
-                   ResetConfig reset = {}, bool fast_tick = false) {
+                   ResetConfig reset = {}, bool fast_tick = false, int64_t duration_ns = 0) {
         problem = task->problem;
         problem.control_step_s = 0.005;
         CHECK(boards::default_board_config("pendulum", boards::Protocol::Rig, bc));
@@ -106,6 +107,7 @@ struct Bench {
         p.limits = limits;
         p.reset = reset;
         p.limit_penalty = std::nan("");
+        p.duration_ns = duration_ns;
         p.watchdog.stale_ticks = kStale;
         p.watchdog.heartbeat_timeout_ns = 200'000'000;
         p.watchdog.recovery_ticks = 5;
@@ -123,6 +125,7 @@ struct Bench {
             vb->tick();
             t += 1'000'000;
         }
+        t += skipped_ns;
         rt::CycleInfo c{n++, t, t, 0};
         running = cycle->tick(c) && running;
     }
@@ -319,4 +322,19 @@ TEST(ControlCycle, a_rig_that_does_not_reach_the_start_stops_with_reset_timeout)
     CHECK_FALSE(b.running);
     CHECK(b.cycle->stop_reason() == StopReason::ResetTimeout);
     CHECK(b.zeroed.load());
+}
+
+TEST(ControlCycle, the_duration_holds_in_wall_time_when_every_tick_overruns) {
+    Bench on_time({}, false, false, {}, false, 1'000'000'000);
+    on_time.run(1000);
+    CHECK_FALSE(on_time.running);
+    LONGS_EQUAL(200, on_time.n);  // 1 s of 5 ms ticks, the last one stopping the loop
+    // The same 1 s, but each tick ends 45 ms late, so the loop skips 9 deadlines each time: the
+    // run must end after 1 s (20 ticks), not after 200 ticks (10 s).
+    Bench late({}, false, false, {}, false, 1'000'000'000);
+    late.skipped_ns = 45'000'000;
+    late.run(1000);
+    CHECK_FALSE(late.running);
+    CHECK(late.cycle->stop_reason() == StopReason::Duration);
+    CHECK_TEXT(late.n <= 21, std::to_string(late.n).c_str());
 }

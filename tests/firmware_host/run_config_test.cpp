@@ -8,6 +8,7 @@
 
 #include "firmware_host/common/run_config.hpp"
 #include "firmware_host/common/run_config_cli.hpp"
+#include "firmware_host/common/task_registry.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -203,7 +204,7 @@ TEST(RunConfig, flags_override_the_file) {
 
 TEST(RunConfig, later_files_override_earlier_ones_and_the_board_file_sets_limits) {
     const std::string a = write_temp("[run]\nboard = \"twolink\"\nprio = 70\n");
-    const std::string b = write_temp("[run]\nprio = 60\n[limits]\nposition_max = [1.0]\n");
+    const std::string b = write_temp("[run]\nprio = 60\n[limits]\nposition_max = [1.0, 1.25]\n");
     auto r = parse({"--config", a, "--config", b});
     unlink(a.c_str());
     unlink(b.c_str());
@@ -211,7 +212,7 @@ TEST(RunConfig, later_files_override_earlier_ones_and_the_board_file_sets_limits
     STRCMP_EQUAL("twolink", r.cfg.run.board.c_str());
     LONGS_EQUAL(60, r.cfg.run.prio);
     DOUBLES_EQUAL(1.0, r.cfg.limits.position_max[0], 0);
-    DOUBLES_EQUAL(1.25, r.cfg.limits.position_max[1], 0);  // twolink default kept
+    DOUBLES_EQUAL(-1.25, r.cfg.limits.position_min[1], 0);  // twolink default kept
 }
 
 TEST(RunConfig, a_bad_file_exits_2_naming_key_and_file) {
@@ -268,4 +269,84 @@ TEST(RunConfig, the_example_files_load) {
     Config cfg;
     CHECK_FALSE(load_config(cfg, {"firmware_host/rtdyna/configs/twolink.toml"}, std::nullopt).has_value());
     DOUBLES_EQUAL(-100.0, cfg.limits.penalty, 0);
+}
+
+TEST(RunConfig, a_tick_shorter_than_the_shortest_tick_is_refused_by_flag_and_by_file) {
+    for (const char* t : {"1", "99"}) {
+        const auto r = parse({"--tick-us", t});
+        LONGS_EQUAL(2, r.exit_code);
+        CHECK_TEXT(contains(r.output, "--tick-us") && contains(r.output, "100 us"), r.output.c_str());
+    }
+    std::string f;
+    const auto r = refused_file("[run]\ntick_us = 1\n", f);
+    CHECK_TEXT(contains(r.output, "run.tick_us"), r.output.c_str());
+    CHECK(parse({"--tick-us", "100", "--control-step-s", "0.03"}).mode == CliResult::Mode::Run);
+}
+
+TEST(RunConfig, a_summary_json_that_cannot_be_written_is_refused_before_the_run_and_creates_nothing) {
+    for (const char* p : {"/tmp", "/etc/passwd/x", "/no/such/folder/s.json"}) {
+        const auto r = parse({"--summary-json", p});
+        LONGS_EQUAL_TEXT(2, r.exit_code, p);
+        CHECK_TEXT(contains(r.output, "--summary-json") && contains(r.output, p), r.output.c_str());
+    }
+    CHECK(access("/etc/passwd/x", F_OK) != 0);
+    const auto r = parse({"--summary-json", ""});
+    LONGS_EQUAL(2, r.exit_code);
+    CHECK_TEXT(contains(r.output, "--summary-json"), r.output.c_str());
+    std::string f;
+    CHECK(contains(refused_file("[run]\nsummary_json = \"\"\n", f).output, "run.summary_json"));
+    CHECK(parse({"--summary-json", "/tmp/rtdyna_summary_ok.json"}).mode == CliResult::Mode::Run);
+    CHECK(access("/tmp/rtdyna_summary_ok.json", F_OK) != 0);  // checked, not created
+}
+
+TEST(RunConfig, limit_arrays_of_another_length_than_the_board_has_or_with_a_zero_limit_are_named_errors) {
+    struct Case { const char* text; const char* key; };
+    for (const Case& c : {Case{"[limits]\nvelocity_max = [0.0]\n", "limits.velocity_max[0]"},
+                          Case{"[limits]\ncommand_max = [-1.0]\n", "limits.command_max[0]"},
+                          Case{"[limits]\ncommand_max = []\n", "limits.command_max"},
+                          Case{"[limits]\ncommand_max = [3.0, 3.0]\n", "limits.command_max"},
+                          Case{"[limits]\nposition_min = [-1.0, -1.0]\n", "limits.position_min"},
+                          Case{"[run]\nboard = \"twolink\"\n[limits]\nvelocity_max = [1.0]\n", "limits.velocity_max"},
+                          Case{"[reset]\nsettle_velocity = 0\n", "reset.settle_velocity"},
+                          Case{"[reset]\nkp = 0\n", "reset.kp"},
+                          Case{"[learner]\nalpha = 0\n", "learner.alpha"}}) {
+        std::string f;
+        const auto r = refused_file(c.text, f);
+        CHECK_TEXT(contains(r.output, c.key), r.output.c_str());
+    }
+}
+
+TEST(RunConfig, every_board_has_as_many_limits_as_its_task_has_actuators_and_joints) {
+    for (const char* b : {"pendulum", "twolink", "cartpole", "cartdoublepole"}) {
+        Config cfg;
+        CHECK_FALSE(apply_board_defaults(cfg, b).has_value());
+        const TaskEntry* t = task_for_board(b);
+        CHECK_TEXT(t != nullptr, b);
+        LONGS_EQUAL_TEXT(t->problem.action_dim, cfg.limits.actuators, b);
+        LONGS_EQUAL_TEXT(t->problem.state_dim / 2, cfg.limits.joints, b);
+    }
+}
+
+TEST(RunConfig, planners_beyond_the_algorithms_limit_are_refused_and_the_help_gives_the_limits) {
+    auto r = parse({"--planners", "64"});
+    LONGS_EQUAL(2, r.exit_code);
+    CHECK_TEXT(contains(r.output, "--planners") && contains(r.output, "[0, 63]"), r.output.c_str());
+    r = parse({"--algo", "llfqi", "--planners", "0"});
+    LONGS_EQUAL(2, r.exit_code);
+    CHECK_TEXT(contains(r.output, "[1, 64]"), r.output.c_str());
+    CHECK(parse({"--algo", "llfqi", "--planners", "64"}).mode == CliResult::Mode::Run);
+    LONGS_EQUAL(2, parse({"--planners", "256"}).exit_code);
+    std::string f;
+    CHECK(contains(refused_file("[run]\nalgo = \"dyna\"\nplanners = 100\n", f).output, "run.planners"));
+    r = parse({"--help"});
+    CHECK_TEXT(contains(r.output, "dyna: 0 to 63, llfqi: 1 to 64"), r.output.c_str());
+}
+
+TEST(RunConfig, a_virtual_board_on_a_bus_without_a_pty_is_refused) {
+    for (const char* bus : {"loopback", "vcan0"}) {
+        const auto r = parse({"--bus", bus, "--virtual-board"});
+        LONGS_EQUAL_TEXT(2, r.exit_code, bus);
+        CHECK_TEXT(contains(r.output, "--virtual-board"), r.output.c_str());
+    }
+    CHECK(parse({"--bus", "serial:pty", "--board", "twolink", "--virtual-board"}).mode == CliResult::Mode::Run);
 }
