@@ -69,19 +69,25 @@ uint64_t llfqi_updates(const void* ctx) noexcept {
     return ctx ? static_cast<const learner::LlfqiAgent*>(ctx)->evaluator_updates() : 0;
 }
 
-// A board that streams its state (rig protocol, ODrive) sends one every state period: a watchdog
-// that calls the state stale after fewer ticks than fit in that period trips between any two
-// states, so it never lets an episode start (a 1.1 ms control step with the default 3 stale
-// cycles: 3.3 ms against the pendulum board's 5 ms). A Dynamixel rig answers every poll.
-std::string stale_window_problem(const boards::BoardConfig& board, int stale_cycles, int64_t tick_ns) {
+// A board that streams (rig protocol, ODrive) sends a state every state period and a heartbeat
+// every heartbeat period: a watchdog that waits less than either trips between any two of them,
+// so it never lets an episode start (a 1.1 ms control step with the default 3 stale cycles:
+// 3.3 ms against the pendulum board's 5 ms; a heartbeat timeout of 50 ms against its 100 ms).
+// A Dynamixel rig answers every poll and sends no heartbeat.
+std::string board_timing_problem(const boards::BoardConfig& board, const WatchdogConfig& w, int64_t tick_ns) {
     if (board.protocol == boards::Protocol::Dynamixel) return "";
-    const int64_t window_ns = int64_t{stale_cycles} * tick_ns;
-    if (window_ns > board.state_period_ns) return "";
-    const int64_t need = board.state_period_ns / tick_ns + 1;
-    return "the watchdog's stale window, watchdog.stale_cycles (--stale-cycles) " + std::to_string(stale_cycles) +
-           " x the tick of " + std::to_string(tick_ns / 1000) + " us, is not longer than the board's state period of " +
-           std::to_string(board.state_period_ns / 1000) + " us: every state would come too late; give --stale-cycles " +
-           std::to_string(need) + " or more, or a longer tick (--tick-us, --control-step-s)";
+    const int64_t window_ns = int64_t{w.stale_cycles} * tick_ns;
+    if (window_ns <= board.state_period_ns)
+        return "the watchdog's stale window, watchdog.stale_cycles (--stale-cycles) " + std::to_string(w.stale_cycles) +
+               " x the tick of " + std::to_string(tick_ns / 1000) + " us, is not longer than the board's state period of " +
+               std::to_string(board.state_period_ns / 1000) + " us: every state would come too late; give --stale-cycles " +
+               std::to_string(board.state_period_ns / tick_ns + 1) + " or more, or a longer tick (--tick-us, --control-step-s)";
+    const auto timeout_ns = static_cast<int64_t>(std::llround(w.heartbeat_timeout_s * 1e9));
+    if (timeout_ns > 0 && timeout_ns <= board.heartbeat_period_ns)
+        return "watchdog.heartbeat_timeout_s = " + std::to_string(w.heartbeat_timeout_s) +
+               " is not longer than the board's heartbeat period of " + std::to_string(board.heartbeat_period_ns / 1000000) +
+               " ms: every heartbeat would come too late (0: not watched)";
+    return "";
 }
 
 void line(std::FILE* f, const std::string& s) {
@@ -135,7 +141,7 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     {
         boards::BoardConfig board;
         if (const std::string e = resolve_board_config(cfg, ropt, board); !e.empty()) return fail(2, e);
-        if (const std::string e = stale_window_problem(board, cfg.watchdog.stale_cycles, tick_ns); !e.empty())
+        if (const std::string e = board_timing_problem(board, cfg.watchdog, tick_ns); !e.empty())
             return fail(2, e);
     }
 

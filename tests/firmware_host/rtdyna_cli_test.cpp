@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -74,4 +75,18 @@ TEST(RtdynaCli, a_summary_json_that_fails_to_be_written_at_the_end_gives_a_non_z
     remove_dir(d);
     LONGS_EQUAL_TEXT(1, r.status, r.out.c_str());
     CHECK_TEXT(contains(r.out, "/dev/full"), r.out.c_str());
+}
+
+TEST(RtdynaCli, a_heartbeat_timeout_shorter_than_the_boards_heartbeat_period_is_refused_before_the_run) {
+    const std::string d = temp_dir();
+    const std::string cfg = d + "/w.toml";
+    std::FILE* f = std::fopen(cfg.c_str(), "w");
+    std::fputs("[watchdog]\nheartbeat_timeout_s = 0.05\n", f);
+    std::fclose(f);
+    const auto r = run_command("timeout 20 " + program_command("rtdyna") + " --config " + cfg +
+                               " --duration-s 1 --table-bits 12 --log-dir " + d + "/log");
+    LONGS_EQUAL(2, r.status);
+    CHECK_TEXT(contains(r.out, "heartbeat_timeout_s") && contains(r.out, "100 ms"), r.out.c_str());
+    CHECK(access((d + "/log").c_str(), F_OK) != 0);
+    remove_dir(d);
 }
