@@ -85,7 +85,7 @@ std::string open_rig(const Config& cfg, const TaskEntry& task, const RigOptions&
             host_spec = "serial:" + info.pty_slave_path;
         }
         auto s = hal::open_stream(host_spec, &info);
-        if (!s) return s.message();
+        if (!s) return "--bus / run.bus: " + s.message();  // the user's bus: name where it came from
         rig.stream = s.release();
         rig.driver = std::make_unique<boards::dynamixel::Driver>(*rig.stream, rig.board);
         rig.description = info.description;
@@ -115,7 +115,7 @@ std::string open_rig(const Config& cfg, const TaskEntry& task, const RigOptions&
     }
     hal::OpenInfo info;
     auto bus = hal::open_can(host_spec, rig.loopback.get(), &info);
-    if (!bus) return bus.message();
+    if (!bus) return "--bus / run.bus: " + bus.message();
     rig.can = bus.release();
     rig.description = info.description.empty() ? spec : info.description;
 

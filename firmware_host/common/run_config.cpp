@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "boards/toml_text.hpp"
-#include "firmware_host/common/summary.hpp"
+#include "firmware_host/common/output_file.hpp"
 #include "learner/test_trial_data_names.hpp"
 
 namespace rtdyna::fw {

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "learner/statistics.hpp"
 
@@ -163,21 +161,6 @@ bool write_summary_json(const RunSummary& s, const std::string& path, std::strin
         return false;
     }
     return true;
-}
-
-std::string output_file_problem(const std::string& path) {
-    const auto cannot = [&](const std::string& why) { return "cannot write " + path + ": " + why; };
-    struct stat st{};
-    if (::stat(path.c_str(), &st) == 0) {
-        if (S_ISDIR(st.st_mode)) return cannot("it is a folder");
-        return ::access(path.c_str(), W_OK) == 0 ? "" : cannot(std::strerror(errno));
-    }
-    if (errno != ENOENT) return cannot(std::strerror(errno));  // e.g. a parent that is a file
-    const std::size_t slash = path.rfind('/');
-    const std::string parent = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
-    if (::stat(parent.c_str(), &st) != 0) return cannot("no folder " + parent);
-    if (!S_ISDIR(st.st_mode)) return cannot(parent + " is not a folder");
-    return ::access(parent.c_str(), W_OK | X_OK) == 0 ? "" : cannot(std::strerror(errno));
 }
 
 }  // namespace rtdyna::fw

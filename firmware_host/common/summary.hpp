@@ -44,9 +44,4 @@ std::string summary_text(const RunSummary& s);
 // One JSON object with the keys of the issue (and a few more); null for absent values.
 std::string summary_json(const RunSummary& s);
 bool write_summary_json(const RunSummary& s, const std::string& path, std::string& err);
-// Why a file could not be written at path, checked before a run (without creating it, so a run
-// refused for it leaves nothing behind): "" when it can be; else one line naming path and why
-// (a folder, a parent that is missing or not a folder, no write permission).
-std::string output_file_problem(const std::string& path);
-
 }  // namespace rtdyna::fw
