@@ -550,8 +550,9 @@ std::unique_ptr<LlfqiAgent> make_llfqi(const Problem& p, const LlfqiConfig& cfg,
     };
     if (p.action_count <= 0 || p.action_count > kMaxActions) return fail("problem has no valid action set");
     if (cfg.capacity < 1 || cfg.capacity > (1u << 31)) return fail("llfqi capacity must be in [1, 2^31]");
-    if (cfg.timing != LlfqiTiming::inline_ && (cfg.evaluators < 1 || cfg.evaluators > 64))
-        return fail("llfqi needs 1 to 64 evaluation threads (got " + std::to_string(cfg.evaluators) + ")");
+    if (cfg.timing != LlfqiTiming::inline_ && (cfg.evaluators < 1 || cfg.evaluators > LlfqiConfig::kMaxEvaluators))
+        return fail("llfqi needs 1 to " + std::to_string(LlfqiConfig::kMaxEvaluators) + " evaluation threads (got " +
+                    std::to_string(cfg.evaluators) + ")");
     if (!(p.control_step_s > 0)) return fail("problem has no control step");
     const int s = p.state_dim, a = p.action_dim;
     if (s == 2 && a == 1) return std::make_unique<Llfqi<2, 1>>(p, cfg);  // pendulum

@@ -43,7 +43,10 @@ enum class LlfqiTiming : uint8_t {
 };
 
 struct LlfqiConfig {
-    int evaluators = 1;          // P
+    // A bound on P, not a slot count (the epochs are allocated for P): each evaluator is a thread
+    // pinned to a core, and more threads than any machine here has cores only contend.
+    static constexpr int kMaxEvaluators = 64;
+    int evaluators = 1;          // P, 1 to kMaxEvaluators
     std::vector<int> cpus;       // pin evaluator i to cpus[i % size]
     LlfqiTiming timing = LlfqiTiming::lockstep;
     uint64_t k_per_step = 0;     // lockstep / inline: evaluator updates per control step

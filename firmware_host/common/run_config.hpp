@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "learner/dyna_options.hpp"
+#include "learner/llfqi.hpp"
 #include "learner/lwr_model.hpp"
 #include "learner/problem.hpp"
 
@@ -33,10 +34,10 @@ inline constexpr int kMinTickUs = 100;
 // for the caller to put after the flag or the key and file.
 std::string tick_us_problem(int64_t tick_us);
 // Planning threads per algorithm. DYNA: the LWR model has kMaxReaders reader slots, one of them the
-// model thread's (learner/dyna.cpp); LLFQI: make_llfqi's 1 to 64 evaluators (learner/llfqi.cpp).
+// model thread's (learner/dyna.cpp); LLFQI: make_llfqi's 1 to kMaxEvaluators (learner/llfqi.hpp).
 inline constexpr int kMaxDynaPlanners = learner::LwrConfig::kMaxReaders - 1;
 inline constexpr int kMinLlfqiEvaluators = 1;
-inline constexpr int kMaxLlfqiEvaluators = 64;
+inline constexpr int kMaxLlfqiEvaluators = learner::LlfqiConfig::kMaxEvaluators;
 
 // Limits of a board. The state of every rig is [position, velocity] per joint (pendulum: [theta,
 // theta_dot]; cart-pole: [x, x_dot, theta, theta_dot]), so limits are given per joint.

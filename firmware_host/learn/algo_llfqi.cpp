@@ -76,8 +76,9 @@ std::string check() {
     const Shared s = shared();
     if (s.realtime) return "--algo llfqi has no --realtime mode: use --lockstep K or --realtime-equivalent";
     if (s.lockstep >= 0 && s.realtime_equivalent) return "choose one of --lockstep K, --realtime-equivalent";
-    if (!s.single_threaded && (s.threads < 1 || s.threads > 64))
-        return "--threads must be in [1, 64] for llfqi (got " + std::to_string(s.threads) + ")";
+    if (!s.single_threaded && (s.threads < 1 || s.threads > LlfqiConfig::kMaxEvaluators))
+        return "--threads must be in [1, " + std::to_string(LlfqiConfig::kMaxEvaluators) + "] for llfqi (got " +
+               std::to_string(s.threads) + ")";
     if (opts.capacity < 100) return "--llfqi-capacity must be >= 100";
     if (!(opts.calibrate_s > 0 && opts.calibrate_s <= kMaxCalibrateSeconds))
         return "--llfqi-calibrate-seconds must be in (0, " + std::to_string(static_cast<int>(kMaxCalibrateSeconds)) + "]";

@@ -14,7 +14,8 @@ std::string known_task_names() {
 }
 
 std::string check_run_range(int first_run, int runs) {
-    if (runs < 1) return "--runs must be >= 1 (got " + std::to_string(runs) + ")";
+    if (runs < 1 || runs > kMaxRuns)
+        return "--runs must be in [1, " + std::to_string(kMaxRuns) + "] (got " + std::to_string(runs) + ")";
     if (first_run >= 1 && first_run <= std::numeric_limits<int>::max() - runs) return "";
     return "--first-run must be >= 1 and leave room for --runs (got " + std::to_string(first_run) + ")";
 }

@@ -80,8 +80,10 @@ int starts_command(const StartsOptions& o);
 // "pendulum, twolink, ...": every task's name, for an unknown-task error.
 std::string known_task_names();
 
-// The --runs / --first-run rule of learn run and learn starts: "" if the range is good, else the
-// error message.
+// The --runs / --first-run rule of learn run, learn starts and learn plan: "" if the range is
+// good, else the error message. At most kMaxRuns runs: a batch holds every run's outcome in memory
+// (2·10^9 runs ended in std::bad_alloc), and 10^5 is 4 000 times the paper's 25.
+inline constexpr int kMaxRuns = 100'000;
 std::string check_run_range(int first_run, int runs);
 
 // Parses "a,b,c" into numbers; false (and a message naming the bad item) on any error.

@@ -148,7 +148,7 @@ int plan_command() {
     } else {
         c.bin = self_exe();
     }
-    if (c.runs < 1) return fail("plan", "--runs must be >= 1");
+    if (const std::string e = check_run_range(1, c.runs); !e.empty()) return fail("plan", e);
     if (c.fig6_runs && *c.fig6_runs < 1)
         return fail("plan", "--fig6-runs must be >= 1 (got " + std::to_string(*c.fig6_runs) + ")");
     if (c.threads < 1) return fail("plan", "--threads must be >= 1");

@@ -465,3 +465,14 @@ TEST(LearnRunCli, bench_planning_checks_its_output_and_its_counts_before_measuri
     check_named_error("bench-planning --task pendulum --steps -1", "--steps: must be >= 1");  // was ignored
     check_named_error("bench-planning --task pendulum --knn-eps -1", "--knn-eps must be >= 0");
 }
+
+TEST(LearnRunCli, more_runs_than_a_batch_can_hold_is_a_named_error_not_a_crash) {
+    if (!have_program("learn")) return;
+    // 2e9 runs ended in std::bad_alloc and an abort (exit 134).
+    for (const char* cmd : {"run --task pendulum --max-time 1 --runs 2000000000", "starts --task pendulum --runs 100001",
+                            "plan --rows sarsa --tasks pendulum --runs 100001"}) {
+        const auto r = run_program("learn", cmd);
+        CHECK_EQUAL_TEXT(2, r.status, (std::string(cmd) + ": " + r.out).c_str());
+        CHECK_TEXT(r.out.find("--runs must be in [1, 100000]") != std::string::npos, r.out.c_str());
+    }
+}
