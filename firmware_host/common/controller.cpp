@@ -454,6 +454,7 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     s.wake_to_cmd_p99_us = static_cast<double>(w2c.percentile_ns(99)) * 1e-3;
     s.wake_to_cmd_max_us = static_cast<double>(w2c.max_ns()) * 1e-3;
     s.overruns = loop->stats().overruns;
+    s.missed_periods = loop->stats().missed_periods;
     s.rt_allocations = cyc->rt_allocations();
     s.rt_minor_faults = cyc->rt_minor_faults();
     s.best_effort = best_effort;

@@ -83,9 +83,10 @@ std::string summary_text(const RunSummary& s) {
                   static_cast<unsigned long long>(s.cycles), s.lat_min_us, s.lat_p50_us, s.lat_p99_us, s.lat_p999_us,
                   s.lat_max_us, be);
     t += b;
-    std::snprintf(b, sizeof b, "                   wake-to-command p50 %.1f p99 %.1f max %.1f us, overruns %llu\n",
+    std::snprintf(b, sizeof b,
+                  "                   wake-to-command p50 %.1f p99 %.1f max %.1f us, overruns %llu (%llu periods skipped)\n",
                   s.wake_to_cmd_p50_us, s.wake_to_cmd_p99_us, s.wake_to_cmd_max_us,
-                  static_cast<unsigned long long>(s.overruns));
+                  static_cast<unsigned long long>(s.overruns), static_cast<unsigned long long>(s.missed_periods));
     t += b;
     std::snprintf(b, sizeof b,
                   "  real-time proof  %llu allocations, %ld minor faults on the control thread; %llu watchdog trips, "
@@ -120,6 +121,7 @@ std::string summary_json(const RunSummary& s) {
     kv("lat_max_us", num(s.lat_max_us));
     kv("wake_to_cmd_p99_us", num(s.wake_to_cmd_p99_us));
     kv("overruns", u(s.overruns));
+    kv("missed_periods", u(s.missed_periods));
     kv("rt_allocations", u(s.rt_allocations));
     kv("rt_minor_faults", std::to_string(s.rt_minor_faults));
     kv("best_effort", s.best_effort ? "true" : "false");

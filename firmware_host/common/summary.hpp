@@ -24,6 +24,7 @@ struct RunSummary {
     double lat_min_us = 0, lat_p50_us = 0, lat_p99_us = 0, lat_p999_us = 0, lat_max_us = 0;
     double wake_to_cmd_p50_us = 0, wake_to_cmd_p99_us = 0, wake_to_cmd_max_us = 0;
     uint64_t overruns = 0;
+    uint64_t missed_periods = 0;  // deadlines the loop skipped after overruns (a run ends on time)
     uint64_t rt_allocations = 0;
     long rt_minor_faults = 0;
     bool best_effort = false;

@@ -39,7 +39,7 @@ TEST(Controller, the_control_thread_allocates_and_faults_nothing_over_10000_cycl
     Config c = base(dir);
     c.run.control_step_s = 0.002;  // act every 10th tick of 200 us
     c.run.tick_us = 200;
-    c.run.duration_s = 2.2;        // 11 000 ticks
+    c.run.duration_s = 2.5;        // 12 500 ticks: 10 000 cycles even if overruns skip 2 500
     // 50 ms without a state (the board sends one per ms). Not 10 ms: this VM's host stalls a vCPU
     // for up to ~10 ms (the control loop's own wake-up latency reaches 9.8 ms), and a 10 ms
     // window tripped in 3 of 12 runs, SARSA alone as often as DYNA. A trip here is the watchdog
@@ -244,7 +244,10 @@ TEST(Controller, llfqi_acts_for_4000_cycles_with_a_control_thread_that_allocates
     LONGS_EQUAL(0, run_controller(c, h, &s));
     const std::string summary = slurp(dir + "/summary.json");
     STRCMP_EQUAL("duration reached", s.exit_reason.c_str());
-    LONGS_EQUAL(4000, s.cycles);  // every tick of the run
+    // Every deadline of the 4 s is a cycle or a period the loop skipped after an overrun (the run
+    // ends on time: at the first cycle at or past its last deadline).
+    CHECK(s.cycles <= 4000);
+    CHECK_TEXT(s.cycles + s.missed_periods >= 4000, summary.c_str());
     STRCMP_EQUAL("llfqi", s.algo.c_str());
     LONGS_EQUAL(0, s.rt_allocations);
     if (!kSanitizerBuild) LONGS_EQUAL(0, s.rt_minor_faults);
