@@ -222,6 +222,7 @@ const bool registered = register_algo({
     },
     false,
     [] { return shared().lockstep < 0; },
+    {"--threads", "--lockstep", "--single-threaded", "--realtime-equivalent", "--realtime"},  // see Shared
 });
 
 }  // namespace

@@ -59,7 +59,14 @@ struct AlgoInfo {
     // After parsing, when selected: true when its runs measure a K (--realtime-equivalent), the
     // only case --calibration-file applies to. Empty: never.
     std::function<bool()> calibrates;
+    // Options of another algorithm's group that this one reads too (llfqi: the timing options
+    // dyna registers). Any other option of another algorithm is refused when this one is selected.
+    std::vector<std::string> borrowed_options = {};
 };
+
+// "" or the error for an option given to `run` that belongs to another algorithm than `algo`
+// (its group): `--algo sarsa --lockstep 10` would run SARSA as if it had not been given.
+std::string foreign_option(const CLI::App& run, const std::string& algo);
 
 // Returns true (for `static const bool registered = register_algo(...)`). A second registration
 // under an existing name replaces the first.

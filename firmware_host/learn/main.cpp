@@ -144,6 +144,10 @@ int main(int argc, char** argv) {
         return 2;
     }
     if (run->parsed()) {
+        if (const std::string e = foreign_option(*run, ro.algo); !e.empty()) {
+            std::fprintf(stderr, "learn run: %s\n", e.c_str());
+            return 2;
+        }
         ro.identity = run_identity(*run);
         return run_command(ro);
     }

@@ -476,3 +476,17 @@ TEST(LearnRunCli, more_runs_than_a_batch_can_hold_is_a_named_error_not_a_crash) 
         CHECK_TEXT(r.out.find("--runs must be in [1, 100000]") != std::string::npos, r.out.c_str());
     }
 }
+
+TEST(LearnRunCli, an_option_of_another_algorithm_is_a_named_error_not_ignored) {
+    if (!have_program("learn")) return;
+    // --algo sarsa --lockstep 10 ran SARSA as if the option had not been given.
+    check_named_error("run --task pendulum --runs 1 --max-time 1 --algo sarsa --lockstep 10",
+                      "--lockstep is an option of --algo dyna, not of --algo sarsa");
+    check_named_error("run --task pendulum --runs 1 --max-time 1 --algo dyna --lockstep 10 --llfqi-capacity 500",
+                      "--llfqi-capacity is an option of --algo llfqi, not of --algo dyna");
+    check_named_error("run --task pendulum --runs 1 --max-time 1 --algo llfqi --lockstep 10 --knn-eps 0",
+                      "--knn-eps is an option of --algo dyna, not of --algo llfqi");
+    // The timing options dyna registers are llfqi's too.
+    const auto r = run_program("learn", "run --task pendulum --runs 1 --max-time 1 --quiet --algo llfqi --threads 1 --lockstep 10");
+    CHECK_EQUAL_TEXT(0, r.status, r.out.c_str());
+}
