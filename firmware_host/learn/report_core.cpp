@@ -85,7 +85,6 @@ std::string fmt_ci(double v) {
     return b;
 }
 
-
 const char* kFig7Rows[] = {"sarsa", "dyna", "llfqi", "dyna-single"};
 
 }  // namespace
