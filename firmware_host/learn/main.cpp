@@ -140,7 +140,14 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "learn: %s\n", e.what());
+        // A mistyped subcommand reaches CLI11 as "no subcommand": name the word and the choices.
+        if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
+            std::string names;
+            for (const CLI::App* sub : app.get_subcommands({})) names += (names.empty() ? "" : ", ") + sub->get_name();
+            std::fprintf(stderr, "learn: unknown subcommand '%s' (subcommands: %s)\n", argv[1], names.c_str());
+        } else {
+            std::fprintf(stderr, "learn: %s\n", e.what());
+        }
         return 2;
     }
     if (run->parsed()) {

@@ -490,3 +490,11 @@ TEST(LearnRunCli, an_option_of_another_algorithm_is_a_named_error_not_ignored) {
     const auto r = run_program("learn", "run --task pendulum --runs 1 --max-time 1 --quiet --algo llfqi --threads 1 --lockstep 10");
     CHECK_EQUAL_TEXT(0, r.status, r.out.c_str());
 }
+
+TEST(LearnRunCli, a_mistyped_subcommand_is_named_with_the_choices) {
+    if (!have_program("learn")) return;
+    // It read "A subcommand is required", naming neither the word nor the choices.
+    const auto r = run_program("learn", "rnu --task pendulum");
+    CHECK_EQUAL_TEXT(2, r.status, r.out.c_str());
+    CHECK_TEXT(r.out.find("unknown subcommand 'rnu' (subcommands: run, ") != std::string::npos, r.out.c_str());
+}
