@@ -7,7 +7,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include <CppUTest/TestHarness.h>
@@ -18,13 +17,6 @@ using rtdyna::testing::ProgramRun;
 namespace {
 
 const char* const kDoc = "# Results\n\n<!-- table2:begin -->\nold table\n<!-- table2:end -->\n\nlater text\n";
-
-std::string text_of(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
 
 void write_file(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
@@ -64,7 +56,7 @@ TEST_GROUP(LearnReportCli) {
         const std::string what = args + ": " + r.out;
         LONGS_EQUAL_TEXT(2, r.status, what.c_str());
         CHECK_TEXT(r.out.find(names) != std::string::npos, what.c_str());
-        CHECK_EQUAL_TEXT(std::string(kDoc), text_of(dir + "/RESULTS.md"), what.c_str());
+        CHECK_EQUAL_TEXT(std::string(kDoc), rtdyna::testing::file_text(dir + "/RESULTS.md"), what.c_str());
         CHECK_TEXT(!fs::exists(dir + "/figs") && !fs::exists(dir + "/res/report"), what.c_str());
     }
 };
@@ -78,7 +70,7 @@ TEST(LearnReportCli, a_bad_md_is_a_named_error_before_any_figure_and_leaves_no_t
     check_refused("res --md nowhere/R.md --figures figs", "--md: 'nowhere/R.md': its folder 'nowhere'");
     write_file(dir + "/lone.md", "intro\n<!-- table2:begin -->\nold\nthe rest of the file\n");
     check_refused("res --md lone.md --figures figs", "--md 'lone.md': needs no markers or one");
-    CHECK_EQUAL("intro\n<!-- table2:begin -->\nold\nthe rest of the file\n", text_of(dir + "/lone.md"));
+    CHECK_EQUAL("intro\n<!-- table2:begin -->\nold\nthe rest of the file\n", rtdyna::testing::file_text(dir + "/lone.md"));
 }
 
 TEST(LearnReportCli, an_unusable_figures_folder_is_refused_up_front_and_the_markdown_is_untouched) {
@@ -106,19 +98,19 @@ TEST(LearnReportCli, a_failing_gnuplot_exits_1_naming_the_figure_and_keeps_the_m
                r.out.c_str());
     CHECK_TEXT(r.out.find("'RESULTS.md' left as it was") != std::string::npos, r.out.c_str());
     CHECK_TEXT(r.out.find("table2-fig7-pendulum.png") == std::string::npos, r.out.c_str());  // not shown as made
-    CHECK_EQUAL(std::string(kDoc), text_of(dir + "/RESULTS.md"));
-    CHECK_EQUAL("the old figure", text_of(dir + "/figs/table2-fig7-pendulum.png"));
+    CHECK_EQUAL(std::string(kDoc), rtdyna::testing::file_text(dir + "/RESULTS.md"));
+    CHECK_EQUAL("the old figure", rtdyna::testing::file_text(dir + "/figs/table2-fig7-pendulum.png"));
     CHECK_FALSE(fs::exists(dir + "/figs/table2-fig7-pendulum.png.part"));
     CHECK_FALSE(fs::exists(dir + "/RESULTS.md.tmp"));
     // With a working gnuplot the same report replaces the section and the figure.
     r = report("res --md RESULTS.md --figures figs");
     LONGS_EQUAL_TEXT(0, r.status, r.out.c_str());
-    const std::string md = text_of(dir + "/RESULTS.md");
+    const std::string md = rtdyna::testing::file_text(dir + "/RESULTS.md");
     CHECK_TEXT(md.find("Runs merged: 2;") != std::string::npos, md.c_str());
     CHECK(md.find("(figs/table2-fig7-pendulum.png)") != std::string::npos);
     CHECK(md.find("old table") == std::string::npos);
     CHECK(md.find("\nlater text\n") != std::string::npos);
-    CHECK_EQUAL("png\n", text_of(dir + "/figs/table2-fig7-pendulum.png"));
+    CHECK_EQUAL("png\n", rtdyna::testing::file_text(dir + "/figs/table2-fig7-pendulum.png"));
 }
 
 TEST(LearnReportCli, a_damaged_result_is_named_and_not_counted_and_the_others_are_still_reported) {

@@ -22,6 +22,7 @@
 
 #include <CppUTest/TestHarness.h>
 
+using rtdyna::testing::file_text;
 using rtdyna::testing::have_program;
 using rtdyna::testing::run_program;
 
@@ -43,11 +44,6 @@ std::map<int, std::string> curves_by_run(const std::string& csv) {
         out[std::stoi(run)] += rest + "\n";
     }
     return out;
-}
-
-std::string file_text(const std::string& path) {
-    std::ifstream f(path);
-    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
 // A short SARSA(lambda) batch (deterministic for a seed) with a small table.

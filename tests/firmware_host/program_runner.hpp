@@ -6,6 +6,8 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 namespace rtdyna::testing {
@@ -44,6 +46,12 @@ inline ProgramRun run_command(const std::string& command) {
     r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     return r;
 }
+// A file's whole text ("" if it cannot be read): what a program wrote, or left as it was.
+inline std::string file_text(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
 inline ProgramRun run_program(const std::string& name, const std::string& args) {
     return run_command(program_command(name) + " " + args);
 }

@@ -8,21 +8,16 @@
 #include <unistd.h>
 
 #include <fstream>
-#include <iterator>
 #include <string>
 
 #include <CppUTest/TestHarness.h>
 
+using rtdyna::testing::file_text;
 using rtdyna::testing::have_program;
 using rtdyna::testing::program_command;
 using rtdyna::testing::run_command;
 
 namespace {
-
-std::string file_text(const std::string& path) {
-    std::ifstream f(path);
-    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
 
 bool exists(const std::string& path) { return access(path.c_str(), F_OK) == 0; }
 
