@@ -27,9 +27,9 @@ ControlCycle::ControlCycle(const CycleDeps& deps, const CycleParams& params, uin
     : d_(deps), p_(params), watchdog_(params.watchdog), rng_(seed), wake_to_cmd_(10000) {
     rng_snapshot_.store(rng_.state());
     if (p_.ticks_per_step < 1) p_.ticks_per_step = 1;
-    const int64_t step_ns = p_.tick_ns * p_.ticks_per_step;
-    reset_timeout_ticks_ =
-        step_ns > 0 ? static_cast<uint64_t>(std::ceil(p_.reset.timeout_s * 1e9 / static_cast<double>(step_ns))) : 100;
+    if (p_.tick_ns < 1) p_.tick_ns = 1;
+    step_ns_ = p_.tick_ns * p_.ticks_per_step;
+    reset_timeout_ticks_ = static_cast<uint64_t>(std::ceil(p_.reset.timeout_s * 1e9 / static_cast<double>(step_ns_)));
 }
 
 bool ControlCycle::tick(const rt::CycleInfo& c) noexcept {
@@ -45,7 +45,12 @@ bool ControlCycle::tick(const rt::CycleInfo& c) noexcept {
     cmd_ns_ = 0;
     flags_ = 0;
     elapsed_ns_.store(c.wake_ns - t0_ns_, std::memory_order_relaxed);
-    const bool acting = ((tick_ - 1) % static_cast<uint64_t>(p_.ticks_per_step)) == 0;
+    // A tick acts when it is the first of a new control step, counted from the deadlines and not
+    // from the ticks run: an overrun skips deadlines, and counting ticks would make every later
+    // step late by them (a 5-tick step of 10 ms, not 5 ms, when every other deadline is skipped).
+    const int64_t step_index = (c.deadline_ns - t0_ns_) / step_ns_;
+    const bool acting = step_index != last_step_index_;
+    last_step_index_ = step_index;
 
     d_.driver->poll(c.wake_ns);
     boards::BoardState st;

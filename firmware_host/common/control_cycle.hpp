@@ -3,7 +3,8 @@
 //
 // Every tick (the base tick, = the control step unless --tick-us is smaller):
 //   poll the board driver (drains the bus)  ->  newest state  ->  watchdog  ->  safety limits
-// and on every n-th tick (the control step), when the watchdog is Running:
+// and on the first tick of every control step (by the deadlines, so overruns do not stretch the
+// steps), when the watchdog is Running:
 //   reward + termination (the task's)  ->  SARSA(lambda) update + epsilon-greedy action on the
 //   shared weight table  ->  command  ->  transition to the model thread (SPSC ring, through the
 //   agent's experience sink)  ->  log record to the logger (SPSC ring)
@@ -138,6 +139,8 @@ private:
     int64_t wake_ns_ = 0;
     int64_t cmd_ns_ = 0;            // when the command of this tick was sent (0: none)
     uint64_t tick_ = 0;
+    int64_t step_ns_ = 0;           // tick_ns * ticks_per_step
+    int64_t last_step_index_ = -1;  // control step (from the first deadline) of the last acting tick
     uint8_t flags_ = 0;
 
     // Episode

@@ -338,3 +338,20 @@ TEST(ControlCycle, the_duration_holds_in_wall_time_when_every_tick_overruns) {
     CHECK(late.cycle->stop_reason() == StopReason::Duration);
     CHECK_TEXT(late.n <= 21, std::to_string(late.n).c_str());
 }
+
+TEST(ControlCycle, control_steps_keep_their_wall_time_when_deadlines_are_skipped) {
+    // A 1 ms base tick acting every 5th: 1 s of wall time is 200 control steps.
+    Bench on_time({}, false, false, {}, true);
+    on_time.run(1000);
+    // The same second when every tick overruns into the next deadline (2 ms between ticks, the
+    // board's time advancing with the wall): the steps must still come every 5 ms, not every
+    // 5 ticks (10 ms), so about as many of them are acted.
+    Bench late({}, false, false, {}, true);
+    late.board_ticks_per_tick = 2;
+    late.run(500);
+    CHECK(on_time.running && late.running);
+    const double a = static_cast<double>(on_time.cycle->counters().steps.load());
+    const double b = static_cast<double>(late.cycle->counters().steps.load());
+    CHECK_TEXT(a > 150, std::to_string(a).c_str());
+    CHECK_TEXT(b > 0.9 * a && b < 1.1 * a, (std::to_string(b) + " steps against " + std::to_string(a)).c_str());
+}
