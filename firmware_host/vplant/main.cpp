@@ -98,9 +98,8 @@ int main(int argc, char** argv) {
     app.add_option("--stall-for", o.stall_for, "... for this long (s)")->check(kNonNegative)->needs(stall_at);
     auto* bus_off_at = app.add_option("--bus-off-at", o.bus_off_at, "go bus-off at this time (s, CAN boards)")->check(kNonNegative);
     // At most 1000 s: the board keeps the end of the bus-off in int64 nanoseconds.
-    app.add_option("--bus-off-ms", o.bus_off_ms, "... for this long (ms, at most 1e6)")
-        ->check(kPositive)
-        ->check(CLI::Range(0.0, 1e6))
+    app.add_option("--bus-off-ms", o.bus_off_ms, "... for this long (ms)")
+        ->check(rtdyna::fw::above(0, 1e6))
         ->needs(bus_off_at);
     app.add_option("--reboot-at", o.reboot_at, "power-cycle the board at this time (s)")->check(kNonNegative);
     app.add_option("--duration", o.duration, "run this long (s); 0: until SIGINT/SIGTERM (loopback: 2 s)")->check(kNonNegative);
