@@ -135,6 +135,16 @@ std::string check_line_path(const char* flag, const std::string& path) {
     return {};
 }
 
+// A result that is not a finished run's, on stderr. Its line does nothing while its .json is
+// there (the line's guard), so the message says how to run it again.
+void name_unreadable(const char* command, const UnreadableResult& u, const char* what_happens) {
+    const std::string stem = std::filesystem::path(u.file).replace_extension().string();
+    std::fprintf(stderr,
+                 "learn %s: damaged result %s: %s; %s (remove %s.json and %s.csv for `learn plan` to run it "
+                 "again)\n",
+                 command, u.file.c_str(), u.why.c_str(), what_happens, stem.c_str(), stem.c_str());
+}
+
 int plan_command() {
     PlanConfig& c = po.cfg;
     namespace fs = std::filesystem;
@@ -195,14 +205,24 @@ int plan_command() {
     const std::vector<PlannedRun> runs = plan_runs(c);
     // An empty plan is a mistake (a sweep of it would run nothing and report an old result).
     if (runs.empty()) return fail("plan", "--rows and --tasks select no cell (Table II's blank cells are not run)");
+    // A damaged result is not done, and its line would do nothing while its .json is there: it is
+    // named, not printed, and left for the user to look at.
     int done = 0;
-    for (const PlannedRun& r : runs) done += run_finished(r);
+    std::vector<RunState> state;
+    std::vector<UnreadableResult> damaged;
+    for (const PlannedRun& r : runs) {
+        UnreadableResult why;
+        state.push_back(run_state(r, &why));
+        done += state.back() == RunState::Finished;
+        if (state.back() == RunState::Damaged) damaged.push_back(why);
+    }
+    const std::size_t skipped = static_cast<std::size_t>(done) + damaged.size();
     if (po.count) {
-        std::printf("%zu\n", runs.size() - static_cast<std::size_t>(po.all ? 0 : done));
+        std::printf("%zu\n", po.all ? runs.size() : runs.size() - skipped);
         return 0;
     }
     if (po.progress) {
-        // Time left: each unfinished run costs the mean wall time of its row's finished runs (or of
+        // Time left: each run to go costs the mean wall time of its row's finished runs (or of
         // all finished runs), spread over --jobs.
         std::vector<RunFile> res = load_results(c.dir);
         std::map<std::string, std::pair<double, int>> row_wall;
@@ -217,22 +237,26 @@ int plan_command() {
         }
         double left = 0;
         bool known = all_n > 0;
-        for (const PlannedRun& r : runs) {
-            if (run_finished(r)) continue;
+        for (std::size_t i = 0; i < runs.size(); ++i) {
+            const PlannedRun& r = runs[i];
+            if (state[i] != RunState::Absent) continue;  // a damaged result's line does not run
             const auto it = row_wall.find(r.row + "/" + r.task);
             if (it != row_wall.end()) left += it->second.first / it->second.second;
             else left += std::max(r.wall_guess_s, all_n ? all_w / all_n : 0.0);
         }
-        std::printf("[reproduce] %d/%zu runs done, %zu to go, time left %s\n", done, runs.size(),
-                    runs.size() - static_cast<std::size_t>(done),
+        const std::string bad =
+            damaged.empty() ? "" : ", " + std::to_string(damaged.size()) + " damaged (not done; `learn plan` names them)";
+        std::printf("[reproduce] %d/%zu runs done, %zu to go%s, time left %s\n", done, runs.size(),
+                    runs.size() - skipped, bad.c_str(),
                     known ? ("~" + duration(left / po.jobs) + " at " + std::to_string(po.jobs) + " jobs").c_str()
                           : "unknown (no run finished yet)");
         return 0;
     }
-    for (const PlannedRun& r : runs)
-        if (po.all || !run_finished(r)) std::printf("%s\n", r.command.c_str());
-    std::fprintf(stderr, "learn plan: %zu runs, %d already done, %zu printed\n", runs.size(), done,
-                 po.all ? runs.size() : runs.size() - static_cast<std::size_t>(done));
+    for (const UnreadableResult& u : damaged) name_unreadable("plan", u, "not done and not printed");
+    for (std::size_t i = 0; i < runs.size(); ++i)
+        if (po.all || state[i] == RunState::Absent) std::printf("%s\n", runs[i].command.c_str());
+    std::fprintf(stderr, "learn plan: %zu runs, %d already done, %zu damaged, %zu printed\n", runs.size(), done,
+                 damaged.size(), po.all ? runs.size() : runs.size() - skipped);
     return 0;
 }
 
@@ -307,12 +331,7 @@ int report_command() {
     const std::vector<RunFile> runs = load_results(ro.dir, &unreadable);
     ReportMeta meta;
     for (const UnreadableResult& u : unreadable) {
-        // Not a finished run, and `learn plan` skips a run whose .json exists: say how to redo it.
-        const std::string stem = fs::path(u.file).replace_extension().string();
-        std::fprintf(stderr,
-                     "learn report: unreadable result %s: %s; not counted as a run (remove %s.json and %s.csv for "
-                     "`learn plan` to run it again)\n",
-                     u.file.c_str(), u.why.c_str(), stem.c_str(), stem.c_str());
+        name_unreadable("report", u, "not counted as a run");
         meta.not_merged.push_back(fs::path(u.file).lexically_relative(ro.dir).string());
     }
     if (runs.empty()) return fail("report", "no finished runs in '" + ro.dir + "'");
@@ -387,7 +406,7 @@ void add_reproduction_commands(CLI::App& app) {
     p->add_option("--fig6-k", po.fig6_k, "Figure 6's K values (each >= 1, once), comma-separated")->default_str("100,300,1000,3000,10000");
     p->add_flag("--all", po.all, "print finished runs too");
     p->add_flag("--progress", po.progress, "print one line: runs done / total and the time left");
-    p->add_flag("--count", po.count, "print the number of runs the plan would print");
+    p->add_flag("--count", po.count, "print the number of runs the plan would print (not the finished or damaged)");
     p->add_option("--jobs", po.jobs, "parallel jobs (for --progress's time left)")->capture_default_str();
     p->callback([] { std::exit(finish("plan", plan_command())); });
 

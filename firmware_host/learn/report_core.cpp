@@ -225,11 +225,6 @@ std::vector<PlannedRun> plan_runs(const PlanConfig& cfg) {
     return out;
 }
 
-bool run_finished(const PlannedRun& r) {
-    std::error_code ec;
-    return fs::exists(r.stem + ".json", ec) && fs::exists(r.stem + ".csv", ec);
-}
-
 std::optional<double> json_number(const std::string& text, const std::string& key) {
     const std::string k = "\"" + key + "\":";
     std::size_t pos = text.find(k);
@@ -335,6 +330,29 @@ bool seed_of(const std::string& stem, uint64_t& seed) {
     return errno == 0;
 }
 
+// One result, seed-<S>.json and its .csv, into r (r.task already set: the json must be its run);
+// false, and the file at fault with the reason in why, if it is not a finished run's result.
+bool read_result(const fs::path& jf, RunFile& r, UnreadableResult& why) {
+    auto bad = [&](const fs::path& file, const std::string& reason) {
+        why = {file.string(), reason};
+        return false;
+    };
+    if (!seed_of(jf.stem().string(), r.seed)) return bad(jf, "not named seed-<number>.json");
+    const std::optional<std::string> js = read_whole_file(jf.string());
+    const std::string json_why = js ? result_json_problem(*js, r.task) : "not a readable file";
+    if (!json_why.empty()) return bad(jf, json_why);
+    fs::path cf = jf;
+    cf.replace_extension(".csv");
+    const std::optional<std::string> cs = read_whole_file(cf.string());
+    const std::string csv_why = cs ? curve_csv_problem(*cs, r.curve) : "missing or not a readable file";
+    if (!csv_why.empty()) return bad(cf, csv_why);
+    r.wall_s = *json_number(*js, "wall_s");
+    r.max_time_s = *json_number(*js, "max_time_s");
+    r.k = json_number(*js, "k_chosen");
+    if (!r.k) r.k = json_number(*js, "k_per_step");
+    return true;
+}
+
 }  // namespace
 
 std::vector<RunFile> load_results(const std::string& dir, std::vector<UnreadableResult>* unreadable) {
@@ -352,39 +370,30 @@ std::vector<RunFile> load_results(const std::string& dir, std::vector<Unreadable
         }
     }
     std::sort(files.begin(), files.end());
-    auto skip = [&](const fs::path& file, const std::string& why) {
-        if (unreadable) unreadable->push_back({file.string(), why});
-    };
     for (const fs::path& jf : files) {
         RunFile r;
         r.row = jf.parent_path().parent_path().filename().string();
         r.task = jf.parent_path().filename().string();
-        if (!seed_of(jf.stem().string(), r.seed)) {
-            skip(jf, "not named seed-<number>.json");
-            continue;
-        }
-        const std::optional<std::string> js = read_whole_file(jf.string());
-        const std::string json_why = js ? result_json_problem(*js, r.task) : "not a readable file";
-        if (!json_why.empty()) {
-            skip(jf, json_why);
-            continue;
-        }
-        fs::path cf = jf;
-        cf.replace_extension(".csv");
-        const std::optional<std::string> cs = read_whole_file(cf.string());
-        const std::string csv_why = cs ? curve_csv_problem(*cs, r.curve) : "missing or not a readable file";
-        if (!csv_why.empty()) {
-            skip(cf, csv_why);
-            continue;
-        }
-        r.wall_s = *json_number(*js, "wall_s");
-        r.max_time_s = *json_number(*js, "max_time_s");
-        r.k = json_number(*js, "k_chosen");
-        if (!r.k) r.k = json_number(*js, "k_per_step");
-        out.push_back(std::move(r));
+        UnreadableResult why;
+        if (read_result(jf, r, why)) out.push_back(std::move(r));
+        else if (unreadable) unreadable->push_back(why);
     }
     return out;
 }
+
+RunState run_state(const PlannedRun& r, UnreadableResult* why) {
+    std::error_code ec;
+    // `learn run` writes the .json last (the line's second mv), so without it nothing finished.
+    if (!fs::exists(r.stem + ".json", ec)) return RunState::Absent;
+    RunFile f;
+    f.task = r.task;
+    UnreadableResult u;
+    if (read_result(r.stem + ".json", f, u)) return RunState::Finished;
+    if (why) *why = u;
+    return RunState::Damaged;
+}
+
+bool run_finished(const PlannedRun& r) { return run_state(r) == RunState::Finished; }
 
 CellStats cell_stats(const std::vector<RunFile>& runs, const std::string& row, const std::string& task) {
     CellStats c;

@@ -91,8 +91,6 @@ struct PlannedRun {
 // the cells' lockstep-run calibrations run side by side in the first runs, and the later runs find
 // their K in the cell's file instead of waiting for it.
 std::vector<PlannedRun> plan_runs(const PlanConfig& cfg);
-// True when the run's result file exists (the run finished).
-bool run_finished(const PlannedRun& r);
 
 // ---- Results ----
 // The whole of a regular file (nullopt: absent, not a regular file, or a read error), so that a
@@ -118,6 +116,12 @@ struct UnreadableResult {
 // Reads DIR/<row>/<task>/seed-<S>.json (+ .csv); a result that does not read is not a run: it is
 // skipped and named in `unreadable`.
 std::vector<RunFile> load_results(const std::string& dir, std::vector<UnreadableResult>* unreadable = nullptr);
+// A planned run's result: none yet, a finished run's (its .json and .csv read as `load_results`
+// reads them), or damaged (why names the file at fault). A damaged result is not done, and the
+// run's line does nothing while its .json is there.
+enum class RunState { Absent, Finished, Damaged };
+RunState run_state(const PlannedRun& r, UnreadableResult* why = nullptr);
+bool run_finished(const PlannedRun& r);
 // Parses one run's CSV text into its curve (false on a malformed line or a time going back).
 bool parse_curve_csv(const std::string& text, std::vector<learner::CurvePoint>& out);
 // The value of a numeric field in a flat JSON object written by `learn run` (nullopt: absent, null

@@ -95,6 +95,23 @@ TEST(LearnPlan, skips_finished_runs_and_their_lines_guard_against_reruns) {
     CHECK(runs[0].command.rfind("[ -e '" + runs[0].stem + ".json' ] ||", 0) == 0);
 }
 
+TEST(LearnPlan, a_damaged_result_is_neither_finished_nor_absent_and_names_the_file_at_fault) {
+    std::vector<PlannedRun> runs = plan_runs(sarsa_plan(dir, 3, "pendulum"));
+    CHECK(run_state(runs[0]) == RunState::Absent);
+    write_run(dir, "sarsa", "pendulum", static_cast<int>(runs[0].seed), pendulum_curve(100));
+    write_run(dir, "sarsa", "pendulum", static_cast<int>(runs[1].seed), pendulum_curve(100));
+    std::ofstream(runs[1].stem + ".csv") << "task,algo,run,sim_time_s,test_return\npendulum,sarsa,1,3,-43";
+    write_run(dir, "sarsa", "pendulum", static_cast<int>(runs[2].seed), pendulum_curve(100));
+    std::ofstream(runs[2].stem + ".json") << "garbage";
+    CHECK(run_state(runs[0]) == RunState::Finished);
+    UnreadableResult why;
+    CHECK(run_state(runs[1], &why) == RunState::Damaged);
+    CHECK_EQUAL(runs[1].stem + ".csv", why.file);
+    CHECK(run_state(runs[2], &why) == RunState::Damaged);
+    CHECK_EQUAL(runs[2].stem + ".json", why.file);
+    CHECK_FALSE(run_finished(runs[2]));
+}
+
 TEST(LearnPlan, dyna_cells_calibrate_once_in_their_own_file_and_every_cells_first_run_comes_first) {
     PlanConfig c;
     c.dir = dir;
@@ -373,4 +390,26 @@ TEST(LearnPlanCli, a_plan_that_cannot_be_written_out_exits_1) {
                                                       " plan --rows sarsa --runs 2 > /dev/full; }");
     LONGS_EQUAL_TEXT(1, r.status, r.out.c_str());
     CHECK_TEXT(r.out.find("learn plan: cannot write the output") != std::string::npos, r.out.c_str());
+}
+
+TEST(LearnPlanCli, progress_and_the_listing_name_a_damaged_result_and_do_not_count_it_as_done) {
+    const std::string dir = make_tmp();
+    write_run(dir, "sarsa", "pendulum", 1, pendulum_curve(100));
+    write_run(dir, "sarsa", "pendulum", 2, pendulum_curve(100));
+    std::ofstream(dir + "/sarsa/pendulum/seed-2.json") << "[\n  {\"task\": \"pendulum\"";  // cut short
+    const std::string args = "--dir " + dir + " --rows sarsa --tasks pendulum --runs 3";
+    ProgramRun r = plan(args + " --progress");
+    LONGS_EQUAL_TEXT(0, r.status, r.out.c_str());
+    CHECK_TEXT(r.out.find("1/3 runs done, 1 to go, 1 damaged") != std::string::npos, r.out.c_str());
+    r = plan(args);
+    LONGS_EQUAL_TEXT(0, r.status, r.out.c_str());
+    CHECK_TEXT(r.out.find("damaged result " + dir + "/sarsa/pendulum/seed-2.json: truncated") != std::string::npos,
+               r.out.c_str());
+    CHECK_TEXT(r.out.find("seed-3.json") != std::string::npos, r.out.c_str());  // the run to go is printed
+    CHECK_TEXT(r.out.find("--seed 2 ") == std::string::npos, r.out.c_str());    // the damaged one is not
+    CHECK_TEXT(r.out.find("3 runs, 1 already done, 1 damaged, 1 printed") != std::string::npos, r.out.c_str());
+    r = plan(args + " --count");
+    CHECK_EQUAL("1\n", r.out);
+    std::error_code ec;
+    fs::remove_all(dir, ec);
 }

@@ -125,9 +125,9 @@ TEST(LearnReportCli, a_damaged_result_is_named_and_not_counted_and_the_others_ar
     CHECK_TEXT(r.out.find("Not merged, unreadable (not counted as runs): `sarsa/pendulum/seed-3.json`, "
                           "`sarsa/pendulum/seed-4.csv`.") != std::string::npos,
                r.out.c_str());
-    CHECK_TEXT(r.out.find("unreadable result res/sarsa/pendulum/seed-3.json: not the JSON") != std::string::npos,
+    CHECK_TEXT(r.out.find("damaged result res/sarsa/pendulum/seed-3.json: not the JSON") != std::string::npos,
                r.out.c_str());
-    CHECK_TEXT(r.out.find("unreadable result res/sarsa/pendulum/seed-4.csv: truncated") != std::string::npos,
+    CHECK_TEXT(r.out.find("damaged result res/sarsa/pendulum/seed-4.csv: truncated") != std::string::npos,
                r.out.c_str());
     // Nothing readable at all: no finished run, exit 2.
     for (int seed : {1, 2}) write_file(dir + "/res/sarsa/pendulum/seed-" + std::to_string(seed) + ".json", "");
