@@ -138,12 +138,9 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     // errors come here too).
     RigOptions ropt = hooks.rig;
     if (ropt.board_config.empty()) ropt.board_config = cfg.run.board_config;
-    {
-        boards::BoardConfig board;
-        if (const std::string e = resolve_board_config(cfg, ropt, board); !e.empty()) return fail(2, e);
-        if (const std::string e = board_timing_problem(board, cfg.watchdog, tick_ns); !e.empty())
-            return fail(2, e);
-    }
+    boards::BoardConfig board;
+    if (const std::string e = resolve_board_config(cfg, ropt, board); !e.empty()) return fail(2, e);
+    if (const std::string e = board_timing_problem(board, cfg.watchdog, tick_ns); !e.empty()) return fail(2, e);
 
     // --- Learner: weight table, Q, SARSA(lambda), DYNA (or LLFQI) -----------------------------
     const std::size_t table_size = std::size_t{1} << cfg.run.table_bits;
@@ -254,7 +251,7 @@ int run_controller(const Config& cfg, const ControllerHooks& hooks, RunSummary* 
     Rig rig;
     // The virtual board runs below the control thread's priority (never above it).
     if (ropt.vboard_prio > 0) ropt.vboard_prio = std::max(1, std::min(ropt.vboard_prio, cfg.run.prio - 1));
-    if (const std::string e = open_rig(cfg, *task, ropt, rig); !e.empty()) return fail(2, e);
+    if (const std::string e = open_rig(cfg, *task, ropt, board, rig); !e.empty()) return fail(2, e);
 
     // --- Logger -----------------------------------------------------------------------------
     LoggerConfig lc;

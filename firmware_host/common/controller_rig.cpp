@@ -62,10 +62,11 @@ std::string resolve_board_config(const Config& cfg, const RigOptions& opt, board
     return boards::validate(board);
 }
 
-std::string open_rig(const Config& cfg, const TaskEntry& task, const RigOptions& opt, Rig& rig) {
+std::string open_rig(const Config& cfg, const TaskEntry& task, const RigOptions& opt,
+                     const boards::BoardConfig& board, Rig& rig) {
     const std::string& spec = cfg.run.bus;
     const bool serial = spec.rfind("serial:", 0) == 0;
-    if (const std::string e = resolve_board_config(cfg, opt, rig.board); !e.empty()) return e;
+    rig.board = board;
     const boards::Protocol proto = rig.board.protocol;
 
     // --virtual-board on a pty (validate() refuses it elsewhere): the board runs in this process

@@ -57,12 +57,13 @@ struct RigOptions {
 
 // The board's wiring, scaling and timing for cfg's board on cfg's bus: its defaults for the
 // bus's protocol, then opt.board_config, the node id and opt.state_period_ns. "" on success,
-// else one line naming the problem. open_rig uses it; run_controller too, to check the timing
-// against the tick before anything starts.
+// else one line naming the problem. run_controller resolves it once, before anything starts, to
+// check the timing against the tick, and opens the rig with it.
 std::string resolve_board_config(const Config& cfg, const RigOptions& opt, boards::BoardConfig& board);
 
-// Opens the bus given by cfg.run.bus, the driver, and on loopback a virtual board of the task's
-// plant. "" on success, else one line naming the problem.
-std::string open_rig(const Config& cfg, const TaskEntry& task, const RigOptions& opt, Rig& rig);
+// Opens the bus given by cfg.run.bus, the driver for `board` (resolve_board_config's), and on
+// loopback a virtual board of the task's plant. "" on success, else one line naming the problem.
+std::string open_rig(const Config& cfg, const TaskEntry& task, const RigOptions& opt,
+                     const boards::BoardConfig& board, Rig& rig);
 
 }  // namespace rtdyna::fw
