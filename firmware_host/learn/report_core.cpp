@@ -393,8 +393,6 @@ RunState run_state(const PlannedRun& r, UnreadableResult* why) {
     return RunState::Damaged;
 }
 
-bool run_finished(const PlannedRun& r) { return run_state(r) == RunState::Finished; }
-
 CellStats cell_stats(const std::vector<RunFile>& runs, const std::string& row, const std::string& task) {
     CellStats c;
     const TaskSettings* ts = find_task_settings(task);

@@ -121,7 +121,6 @@ std::vector<RunFile> load_results(const std::string& dir, std::vector<Unreadable
 // run's line does nothing while its .json is there.
 enum class RunState { Absent, Finished, Damaged };
 RunState run_state(const PlannedRun& r, UnreadableResult* why = nullptr);
-bool run_finished(const PlannedRun& r);
 // Parses one run's CSV text into its curve (false on a malformed line or a time going back).
 bool parse_curve_csv(const std::string& text, std::vector<learner::CurvePoint>& out);
 // The value of a numeric field in a flat JSON object written by `learn run` (nullopt: absent, null

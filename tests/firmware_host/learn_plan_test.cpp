@@ -84,20 +84,19 @@ TEST(LearnPlan, follows_the_papers_blank_cells_and_per_row_time_caps) {
 TEST(LearnPlan, skips_finished_runs_and_their_lines_guard_against_reruns) {
     std::vector<PlannedRun> runs = plan_runs(sarsa_plan(dir, 2, "pendulum"));
     LONGS_EQUAL(2, runs.size());
-    CHECK_FALSE(run_finished(runs[0]));
+    CHECK(run_state(runs[0]) == RunState::Absent);
     write_run(dir, "sarsa", "pendulum", static_cast<int>(runs[0].seed), pendulum_curve(100));
-    CHECK(run_finished(runs[0]));
-    CHECK_FALSE(run_finished(runs[1]));
+    CHECK(run_state(runs[0]) == RunState::Finished);
+    CHECK(run_state(runs[1]) == RunState::Absent);
     // A killed run leaves only .part files: not finished.
     fs::create_directories(dir + "/sarsa/pendulum");
     std::ofstream(runs[1].stem + ".json.part") << "[";
-    CHECK_FALSE(run_finished(runs[1]));
+    CHECK(run_state(runs[1]) == RunState::Absent);
     CHECK(runs[0].command.rfind("[ -e '" + runs[0].stem + ".json' ] ||", 0) == 0);
 }
 
 TEST(LearnPlan, a_damaged_result_is_neither_finished_nor_absent_and_names_the_file_at_fault) {
     std::vector<PlannedRun> runs = plan_runs(sarsa_plan(dir, 3, "pendulum"));
-    CHECK(run_state(runs[0]) == RunState::Absent);
     write_run(dir, "sarsa", "pendulum", static_cast<int>(runs[0].seed), pendulum_curve(100));
     write_run(dir, "sarsa", "pendulum", static_cast<int>(runs[1].seed), pendulum_curve(100));
     std::ofstream(runs[1].stem + ".csv") << "task,algo,run,sim_time_s,test_return\npendulum,sarsa,1,3,-43";
@@ -109,7 +108,6 @@ TEST(LearnPlan, a_damaged_result_is_neither_finished_nor_absent_and_names_the_fi
     CHECK_EQUAL(runs[1].stem + ".csv", why.file);
     CHECK(run_state(runs[2], &why) == RunState::Damaged);
     CHECK_EQUAL(runs[2].stem + ".json", why.file);
-    CHECK_FALSE(run_finished(runs[2]));
 }
 
 TEST(LearnPlan, dyna_cells_calibrate_once_in_their_own_file_and_every_cells_first_run_comes_first) {
