@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "boards/board_config.hpp"
+#include "boards/text_file.hpp"
 #include "boards/toml_text.hpp"
 #include "boards/virtual/virtual_config.hpp"
 

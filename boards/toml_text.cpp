@@ -1,32 +1,13 @@
 #include "boards/toml_text.hpp"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <sstream>
 
 namespace rtdyna::boards {
 
 void toml_assertion_failed(const char* expr) {
     throw TomlAssertion(std::string("toml++ internal check failed: ") + expr);
-}
-
-bool read_text_file(const std::string& path, std::string& text, std::string& err) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        err = path + ": cannot read the file: " + std::strerror(errno);
-        return false;
-    }
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) {
-        err = path + ": read error";
-        return false;
-    }
-    text = ss.str();
-    return true;
 }
 
 std::optional<std::string> parse_toml(const std::string& text, const std::string& source, toml::table& out) {

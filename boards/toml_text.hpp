@@ -43,9 +43,6 @@ struct TomlAssertion : std::logic_error {
 
 namespace rtdyna::boards {
 
-// The whole file as text; false and `err` (naming the file) when it cannot be read.
-bool read_text_file(const std::string& path, std::string& text, std::string& err);
-
 // `text` parsed into `out`; on malformed text, the error (never an exception or an abort), one
 // line: "<source>:<line>:<column>: <what is wrong>" (no position for an assertion of the
 // library's: "<source>: not valid TOML (...)").

@@ -2,7 +2,7 @@
 // section) on arbitrary text, over the defaults of a rig chosen by the first byte. Whatever is
 // accepted must be a config the drivers and virtual boards can run with: validate() passes, and
 // every integer field came in range rather than wrapped.
-// fuzz-links: boards/board.cpp boards/board_config.cpp boards/board_config_toml.cpp boards/toml_text.cpp boards/virtual/virtual_config.cpp
+// fuzz-links: boards/board.cpp boards/board_config.cpp boards/board_config_toml.cpp boards/toml_text.cpp boards/text_file.cpp boards/virtual/virtual_config.cpp
 // fuzz-max-len: 2048
 #include <cmath>
 #include <cstdint>

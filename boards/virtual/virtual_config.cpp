@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "boards/board_config.hpp"
+#include "boards/text_file.hpp"
 #include "boards/toml_text.hpp"
 
 namespace rtdyna::boards {

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "boards/text_file.hpp"
 #include "boards/toml_text.hpp"
 #include "firmware_host/common/output_file.hpp"
 #include "learner/test_trial_data_names.hpp"

@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "boards/text_file.hpp"
 #include "firmware_host/common/output_file.hpp"
 #include "firmware_host/learn/choice.hpp"
 #include "firmware_host/learn/commands.hpp"
@@ -269,10 +270,10 @@ std::string read_md(const std::string& md, std::string& doc) {
     if (std::string e = output_file_problem(md); !e.empty()) return "--md: " + e;
     doc.clear();
     if (!fs::exists(md, ec)) return {};
-    const std::optional<std::string> text = read_whole_file(md);
-    if (!text) return "--md '" + md + "' is not a readable file";
-    if (std::string e = marker_problem(*text); !e.empty()) return "--md '" + md + "': " + e;
-    doc = *text;
+    std::string text, err;
+    if (!boards::read_text_file(md, text, err)) return "--md '" + md + "' is not a readable file";
+    if (std::string e = marker_problem(text); !e.empty()) return "--md '" + md + "': " + e;
+    doc = text;
     return {};
 }
 
@@ -321,9 +322,9 @@ int report_command() {
     if (!ro.no_md)
         if (std::string e = read_md(ro.md, doc); !e.empty()) return fail("report", e);
     if (ro.notes_file) {
-        const std::optional<std::string> text = read_whole_file(*ro.notes_file);
-        if (!text) return fail("report", "--notes-file '" + *ro.notes_file + "' is not a readable file");
-        notes = *text;
+        std::string err;
+        if (!boards::read_text_file(*ro.notes_file, notes, err))
+            return fail("report", "--notes-file '" + *ro.notes_file + "' is not a readable file");
     }
     if (ro.figures.empty()) return fail("report", "--figures is empty");
     if (!fs::is_directory(ro.dir, ec)) return fail("report", "no result folder '" + ro.dir + "'");

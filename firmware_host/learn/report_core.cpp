@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "boards/text_file.hpp"
 #include "firmware_host/learn/task_settings.hpp"
 
 namespace rtdyna::fw::learn {
@@ -273,21 +274,6 @@ bool parse_curve_csv(const std::string& text, std::vector<learner::CurvePoint>& 
     return true;
 }
 
-std::optional<std::string> read_whole_file(const std::string& path) {
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) return std::nullopt;
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return std::nullopt;
-    std::string text;
-    char buf[65536];
-    std::size_t n = 0;
-    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
-    const bool ok = !std::ferror(f);
-    std::fclose(f);
-    if (!ok) return std::nullopt;
-    return text;
-}
-
 bool write_whole_file(const std::string& path, const std::string& text) {
     std::ofstream o(path, std::ios::binary);
     o << text;
@@ -338,18 +324,19 @@ bool read_result(const fs::path& jf, RunFile& r, UnreadableResult& why) {
         return false;
     };
     if (!seed_of(jf.stem().string(), r.seed)) return bad(jf, "not named seed-<number>.json");
-    const std::optional<std::string> js = read_whole_file(jf.string());
-    const std::string json_why = js ? result_json_problem(*js, r.task) : "not a readable file";
+    std::string js, cs, err;
+    const std::string json_why =
+        boards::read_text_file(jf.string(), js, err) ? result_json_problem(js, r.task) : "not a readable file";
     if (!json_why.empty()) return bad(jf, json_why);
     fs::path cf = jf;
     cf.replace_extension(".csv");
-    const std::optional<std::string> cs = read_whole_file(cf.string());
-    const std::string csv_why = cs ? curve_csv_problem(*cs, r.curve) : "missing or not a readable file";
+    const std::string csv_why =
+        boards::read_text_file(cf.string(), cs, err) ? curve_csv_problem(cs, r.curve) : "missing or not a readable file";
     if (!csv_why.empty()) return bad(cf, csv_why);
-    r.wall_s = *json_number(*js, "wall_s");
-    r.max_time_s = *json_number(*js, "max_time_s");
-    r.k = json_number(*js, "k_chosen");
-    if (!r.k) r.k = json_number(*js, "k_per_step");
+    r.wall_s = *json_number(js, "wall_s");
+    r.max_time_s = *json_number(js, "max_time_s");
+    r.k = json_number(js, "k_chosen");
+    if (!r.k) r.k = json_number(js, "k_per_step");
     return true;
 }
 
@@ -387,10 +374,8 @@ RunState run_state(const PlannedRun& r, UnreadableResult* why) {
     if (!fs::exists(r.stem + ".json", ec)) return RunState::Absent;
     RunFile f;
     f.task = r.task;
-    UnreadableResult u;
-    if (read_result(r.stem + ".json", f, u)) return RunState::Finished;
-    if (why) *why = u;
-    return RunState::Damaged;
+    UnreadableResult ignored;
+    return read_result(r.stem + ".json", f, why ? *why : ignored) ? RunState::Finished : RunState::Damaged;
 }
 
 CellStats cell_stats(const std::vector<RunFile>& runs, const std::string& row, const std::string& task) {

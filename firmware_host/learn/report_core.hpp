@@ -93,9 +93,6 @@ struct PlannedRun {
 std::vector<PlannedRun> plan_runs(const PlanConfig& cfg);
 
 // ---- Results ----
-// The whole of a regular file (nullopt: absent, not a regular file, or a read error), so that a
-// folder or a failed read is never taken for an empty text.
-std::optional<std::string> read_whole_file(const std::string& path);
 // Writes `text` as the whole of `path`; false on any error.
 bool write_whole_file(const std::string& path, const std::string& text);
 

@@ -51,7 +51,6 @@ struct Options {
 };
 
 const CLI::Validator kNonNegative = rtdyna::fw::at_least(0);
-const CLI::Validator kPositive = rtdyna::fw::above(0);
 
 int64_t mono_ns() {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();

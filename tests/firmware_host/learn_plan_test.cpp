@@ -273,7 +273,7 @@ TEST(LearnPlan, report_fills_the_two_link_column_from_twolink_grl_runs_against_t
 TEST(LearnPlan, a_damaged_result_is_never_a_run_and_is_named_by_the_file_at_fault) {
     write_run(dir, "sarsa", "pendulum", 1, pendulum_curve(100));
     const std::string cell = dir + "/sarsa/pendulum/seed-";
-    const std::string good_json = *read_whole_file(cell + "1.json");
+    const std::string good_json = rtdyna::testing::file_text(cell + "1.json");
     auto damage_json = [&](int seed, const std::string& text) {
         write_run(dir, "sarsa", "pendulum", seed, pendulum_curve(100));
         std::ofstream(cell + std::to_string(seed) + ".json") << text;

@@ -1,7 +1,7 @@
 // libFuzzer harness: a run configuration file (rtdyna --config) on arbitrary text, through the
 // steps load_config takes: the board it names, that board's defaults, the file's keys, and then
 // the cross-field checks. Nothing may throw or trip the sanitizers, and every error is one line.
-// fuzz-links: firmware_host/common/run_config.cpp firmware_host/common/output_file.cpp boards/toml_text.cpp
+// fuzz-links: firmware_host/common/run_config.cpp firmware_host/common/output_file.cpp boards/toml_text.cpp boards/text_file.cpp
 // fuzz-max-len: 4096
 #include <cstdint>
 #include <cstdlib>

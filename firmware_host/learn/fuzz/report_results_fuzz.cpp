@@ -2,7 +2,7 @@
 // numbers of its JSON (written by `learn run`, but read back from whatever a killed or hand-edited
 // run left). A curve it accepts is finite; a number it reads is finite (or absent).
 // Input: the CSV text, then a NUL, then the JSON text.
-// fuzz-links: firmware_host/learn/report_core.cpp firmware_host/learn/task_settings.cpp learner/statistics.cpp
+// fuzz-links: firmware_host/learn/report_core.cpp firmware_host/learn/task_settings.cpp learner/statistics.cpp boards/text_file.cpp
 // fuzz-max-len: 2048
 #include <cmath>
 #include <cstdint>
