@@ -25,7 +25,9 @@
 // Rebuild schedule: measured in experience (transitions × control step), not wall-clock time,
 // so that it is the same in real time and in accelerated runs: a rebuild when one second of new
 // experience has arrived, or when the new rows reach a quarter of the published ones (the first
-// trees come after 1, 2, 3, 4, 5, 6, 7, 8, 10, ... rows).
+// trees come after 1, 2, 3, 4, 5, 6, 7, 8, 10, ... rows). A fresher model does not learn faster:
+// rebuilt at every control step, neither the cart-double-pole nor the two-link rose sooner
+// (docs/RESULTS.md, "The model's rebuild period").
 #include <atomic>
 #include <cstdint>
 #include <memory>

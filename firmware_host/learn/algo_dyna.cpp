@@ -91,6 +91,7 @@ struct Opts {
     std::string model_from_tests = "none";
     bool without_learning_transitions = false;
     int episode_steps = 0;
+    double rebuild_every_s = 1.0;  // Algorithm 1: the model thread at 1 Hz
     std::string out_of_range = "plan-on";
     std::string cpus;
 } opts;
@@ -209,6 +210,7 @@ DynaConfig config_for(const RunContext& ctx) {
     choose("--model-from-tests", opts.model_from_tests, kTestTrialDataNames, c.test_trial_data);
     c.learning_trial_transitions = !opts.without_learning_transitions;
     c.episode_steps = opts.episode_steps;
+    c.rebuild_every_s = opts.rebuild_every_s;
     choose("--plan-out-of-range", opts.out_of_range, kOutOfRange, c.out_of_range);
     if (!opts.cpus.empty()) {
         std::vector<long> v;
@@ -510,6 +512,12 @@ void add_options(CLI::App& run) {
                    "dyna: cut a planning episode after N steps (0: the task's trial length)")
         ->group(g)
         ->capture_default_str();
+    run.add_option("--model-rebuild-s", opts.rebuild_every_s,
+                   "dyna: seconds of new experience between kd-tree rebuilds, a diagnostic (Algorithm 1's model "
+                   "thread runs at 1 Hz; a small model is rebuilt sooner either way)")
+        ->group(g)
+        ->capture_default_str()
+        ->check(above(0, 3600));
     run.add_option("--plan-out-of-range", opts.out_of_range,
                    "dyna: a predicted state outside the ranges: plan-on (the paper's), end (the episode, no update; "
                    "as the authors' grl) or terminal")

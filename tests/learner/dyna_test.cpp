@@ -478,6 +478,41 @@ TEST(Dyna, free_running_planners_learn_from_pushed_transitions_and_stop_cleanly)
     CHECK(st.planning_cpu_s > 0);  // each planner thread adds its CPU time on its way out
 }
 
+namespace {
+// Rebuilds made while rows 200..400 arrive, one transition per control step of 0.05 s (lockstep
+// timing: the rebuild schedule runs in control_step).
+uint64_t rebuilds_over_200_rows(double rebuild_every_s) {
+    const Problem p = integrator_problem();
+    WeightTable table(1 << 14);
+    DynaConfig cfg = small_config();
+    cfg.timing = PlanTiming::lockstep;
+    cfg.rebuild_every_s = rebuild_every_s;
+    Dyna dyna(p, table, cfg);
+    Integrator env;
+    Rng rng(5);
+    StateVec s = env.start(rng);
+    uint64_t at_200 = 0;
+    for (int i = 0; i < 400; ++i) {
+        const int a = static_cast<int>(rng.below(3));
+        const auto st = env.step(s, a);
+        CHECK(dyna.push_transition(Transition{s, a, st.s_next, st.r, st.terminal}));
+        s = st.terminal ? env.start(rng) : st.s_next;
+        dyna.control_step(0);
+        if (i == 199) at_200 = dyna.stats().rebuilds;
+    }
+    CHECK_EQUAL(400u, dyna.stats().model_size);
+    return dyna.stats().rebuilds - at_200;
+}
+}  // namespace
+
+TEST(Dyna, the_model_is_rebuilt_after_each_period_of_new_experience_once_it_has_grown) {
+    // 1 s is 20 control steps: 200 new rows, 10 rebuilds. At 200 rows and more, a quarter more
+    // rows (the small model's rule) takes longer than that.
+    CHECK_EQUAL(10u, rebuilds_over_200_rows(1.0));
+    CHECK_EQUAL(200u, rebuilds_over_200_rows(0.05));  // every control step
+    CHECK_EQUAL(200u, rebuilds_over_200_rows(0.01));  // no more often than rows arrive
+}
+
 TEST(Dyna, transitions_pushed_just_before_stop_still_reach_the_store) {
     // rtdyna joins its control loop, stops DYNA, then checkpoints the store: nothing the control
     // thread pushed may be left in the ring (the model thread polls every 2 ms).
