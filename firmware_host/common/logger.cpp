@@ -128,7 +128,7 @@ void Logger::poll(int64_t now) {
         last_updates_ns_ = now;
         last_updates_ = src_.planning_updates ? src_.planning_updates() : 0;
     }
-    if (cfg_.progress && now >= next_progress_ns_) {
+    if (cfg_.progress && !stopped_ && now >= next_progress_ns_) {
         progress(now);
         next_progress_ns_ += static_cast<int64_t>(cfg_.progress_every_s * 1e9);
         if (next_progress_ns_ < now) next_progress_ns_ = now + static_cast<int64_t>(cfg_.progress_every_s * 1e9);
@@ -158,7 +158,7 @@ void Logger::write(const LogRecord& r) {
         case LogRecord::Kind::Episode: {
             const EpisodeRecord& e = r.episode;
             episodes_.push_back(e);
-            if (e.test) {
+            if (complete_test(e)) {
                 last_test_return_ = e.ret;
                 have_test_ = true;
             }
@@ -174,6 +174,7 @@ void Logger::write(const LogRecord& r) {
             EventRecord e = r.event;
             e.text[sizeof e.text - 1] = '\0';
             events_.push_back(e);
+            stopped_ = stopped_ || e.kind == EventKind::Stop;
             if (events_f_) {
                 std::fprintf(events_f_, "%.6f %s %s", static_cast<double>(e.t_ns) * 1e-9, to_string(e.kind), e.text);
                 if (e.index >= 0) std::fprintf(events_f_, " index=%d value=%.6g", e.index, e.value);

@@ -64,6 +64,12 @@ struct EpisodeRecord {
     uint64_t planning_updates = 0;  // during this episode
 };
 
+// A test trial cut by a fault or by the stop has no comparable return: the summary's figures and
+// the progress line's "last test" count the complete ones only.
+inline bool complete_test(const EpisodeRecord& e) noexcept {
+    return e.test && e.end != EpisodeEnd::Fault && e.end != EpisodeEnd::Stopped;
+}
+
 struct EventRecord {
     EventKind kind = EventKind::Info;
     int64_t t_ns = 0;
@@ -154,6 +160,7 @@ private:
     uint64_t cycles_at_last_progress_ = 0;
     double last_test_return_ = 0.0;
     bool have_test_ = false;
+    bool stopped_ = false;  // the Stop event is written: the run is over, no progress line after it
     int progress_lines_ = 0;
     bool closed_ = false;
 };

@@ -9,13 +9,6 @@
 
 namespace rtdyna::fw {
 
-namespace {
-// A test trial cut by a fault or the stop has no comparable return.
-bool complete_test(const EpisodeRecord& e) {
-    return e.test && e.end != EpisodeEnd::Fault && e.end != EpisodeEnd::Stopped;
-}
-}  // namespace
-
 std::optional<double> rise_from_episodes(const std::vector<EpisodeRecord>& eps, double threshold) {
     std::vector<learner::CurvePoint> curve;
     for (const auto& e : eps)

@@ -61,6 +61,28 @@ LogRecord episode(uint32_t n, bool test, double ret, double t0) {
     return r;
 }
 
+// The progress lines a logger prints, caught in memory.
+class ProgressText {
+public:
+    ProgressText() : f_(open_memstream(&buf_, &len_)) {}
+    ~ProgressText() {
+        if (f_) std::fclose(f_);
+        std::free(buf_);
+    }
+    std::FILE* file() const { return f_; }
+    // Once the logger has stopped.
+    std::string text() {
+        std::fclose(f_);
+        f_ = nullptr;
+        return std::string(buf_, len_);
+    }
+
+private:
+    char* buf_ = nullptr;
+    std::size_t len_ = 0;
+    std::FILE* f_;
+};
+
 }  // namespace
 
 TEST_GROUP(Logger) {
@@ -112,9 +134,8 @@ TEST(Logger, counts_records_dropped_by_a_full_ring_instead_of_blocking) {
 TEST(Logger, prints_a_progress_line_every_second) {
     LoggerConfig c;
     c.dir = dir;
-    char* buf = nullptr;
-    std::size_t len = 0;
-    c.progress = open_memstream(&buf, &len);
+    ProgressText progress;
+    c.progress = progress.file();
     uint64_t updates = 0;
     Logger log(c, {[&] { return updates; }, [] { return uint64_t{2}; }});
     log.poll(0);
@@ -126,14 +147,46 @@ TEST(Logger, prints_a_progress_line_every_second) {
     log.poll(1'000'000'000);
     LONGS_EQUAL(1, log.progress_lines());
     log.stop();
-    std::fclose(c.progress);
-    const std::string out(buf, len);
-    std::free(buf);
+    const std::string out = progress.text();
     CHECK_TEXT(out.find("last test -850.5") != std::string::npos, out.c_str());
     CHECK_TEXT(out.find("1e+05 updates/s") != std::string::npos, out.c_str());
     CHECK_TEXT(out.find("K 3030/step") != std::string::npos, out.c_str());
     CHECK_TEXT(out.find("p99 40 us") != std::string::npos, out.c_str());
     CHECK_TEXT(out.find("overruns 2") != std::string::npos, out.c_str());
+}
+
+TEST(Logger, a_cut_test_trial_is_not_the_last_test_and_no_progress_line_follows_the_stop) {
+    LoggerConfig c;
+    c.dir = dir;
+    ProgressText progress;
+    c.progress = progress.file();
+    Logger log(c, {[] { return uint64_t{0}; }, [] { return uint64_t{0}; }});
+    log.poll(0);
+    for (uint64_t i = 0; i < 33; ++i) log.push(cycle(i, 40'000));
+    log.push(episode(0, true, -850.5, 0));
+    LogRecord faulted = episode(1, true, -120.0, 3);  // a test trial the watchdog cut short
+    faulted.episode.end = EpisodeEnd::Fault;
+    log.push(faulted);
+    log.poll(1'000'000'000);
+    LONGS_EQUAL(1, log.progress_lines());
+    LogRecord cut = episode(2, true, -750.0, 6);  // the test trial the stop cut
+    cut.episode.end = EpisodeEnd::Stopped;
+    log.push(cut);
+    LogRecord stop;
+    stop.kind = LogRecord::Kind::Event;
+    stop.event.kind = EventKind::Stop;
+    stop.event.t_ns = 1'000'000'000;
+    std::snprintf(stop.event.text, sizeof stop.event.text, "duration reached");
+    log.push(stop);
+    log.poll(2'000'000'000);
+    log.poll(3'000'000'000);
+    LONGS_EQUAL(1, log.progress_lines());
+    log.stop();
+    const std::string out = progress.text();
+    CHECK_TEXT(out.find("last test -850.5") != std::string::npos, out.c_str());
+    CHECK_TEXT(out.find("-120") == std::string::npos, out.c_str());
+    CHECK_TEXT(out.find("stop: duration reached") != std::string::npos, out.c_str());
+    CHECK_TEXT(out.find("episode 3") == std::string::npos, out.c_str());
 }
 
 TEST(Logger, names_a_log_folder_it_cannot_create) {
