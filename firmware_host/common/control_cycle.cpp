@@ -231,7 +231,7 @@ void ControlCycle::end_episode(EpisodeEnd how, const learner::StateVec& s, doubl
     counters_.episodes.fetch_add(1, std::memory_order_relaxed);
     if (test_) {
         counters_.test_trials.fetch_add(1, std::memory_order_relaxed);
-        if (how != EpisodeEnd::Fault && how != EpisodeEnd::Stopped) {
+        if (complete_test(rec.episode)) {
             counters_.last_test_return.store(return_, std::memory_order_relaxed);
             counters_.have_test.store(true, std::memory_order_relaxed);
         }

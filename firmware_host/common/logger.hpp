@@ -64,8 +64,9 @@ struct EpisodeRecord {
     uint64_t planning_updates = 0;  // during this episode
 };
 
-// A test trial cut by a fault or by the stop has no comparable return: the summary's figures and
-// the progress line's "last test" count the complete ones only.
+// A test trial cut by a fault or by the stop has no comparable return: the summary's figures, the
+// progress line's "last test" and the control cycle's last test return count the complete ones
+// only. Any thread, the control thread included.
 inline bool complete_test(const EpisodeRecord& e) noexcept {
     return e.test && e.end != EpisodeEnd::Fault && e.end != EpisodeEnd::Stopped;
 }
