@@ -3,8 +3,11 @@
 #   make vcan-test                  builds static binaries, boots the VM, runs every scenario
 #   make vcan-test VCAN_SCENARIOS="probe hal"   only some of them
 #   make vcan-test HOST=1           the same scenarios natively, on a host whose kernel has vcan
-#   make test                       runs vcan-test after the unit suites and counts its lines
-#                                   (not with ARCH=arm64 or SAN=...; VCAN=0 leaves it out)
+#   make vcan-native-vm             `make vcan-test HOST=1` itself, run in the VM on this machine's
+#                                   own root file system (9p): the native mode on a kernel with vcan
+#   make test                       runs vcan-test and vcan-native-vm after the unit suites and
+#                                   counts their lines (not with ARCH=arm64 or SAN=...; VCAN=0
+#                                   leaves both out, VCAN_NATIVE_VM=0 or HOST=1 the second)
 #
 # The kernel is fetched once into $(BUILD_ROOT)/vm/kernel (see toolchain/vcan-vm/fetch-kernel.sh).
 # Static binaries are relinked from the normal build's objects (same flags, nothing recompiled).
@@ -13,12 +16,15 @@
 VCAN_DIR       := toolchain/vcan-vm
 VM_DIR         := $(BUILD_ROOT)/vm
 VM_STATIC      := $(BUILD)/vm-static
-VCAN_RESULTS   := $(BUILD)/results/vcan.txt
+# The native mode has its own result file: the native-mode VM writes it into this same build folder.
+VCAN_RESULTS   := $(BUILD)/results/vcan$(if $(filter 1,$(HOST)),-host).txt
+VCAN_NATIVE_VM_RESULTS := $(BUILD)/results/vcan-native-vm.txt
 # In this order (cheap checks of the VM first); a scenario is toolchain/vcan-vm/scenarios/<name>.sh.
 VCAN_ORDER     := probe hal plant candump faults two-boards
 VCAN_SCENARIOS ?= $(filter $(notdir $(basename $(wildcard $(VCAN_DIR)/scenarios/*.sh))),$(VCAN_ORDER))
 HOST           ?= 0
 VCAN           ?= 1
+VCAN_NATIVE_VM ?= 1
 
 # What the scenarios carry into the VM: the probe, the programs and the hal suite (when they exist).
 VCAN_PROGS  := $(filter vplant rtdyna,$(PROGRAMS))
@@ -67,7 +73,7 @@ $(VM_STATIC)/bin/vcan-two-boards: $(BUILD)/obj/$(VCAN_DIR)/two_boards.o $(VCAN_T
 $(foreach p,$(VCAN_PROGS),$(eval $(call VCAN_PROG_RULE,$(p))))
 $(foreach s,$(VCAN_SUITES),$(eval $(call VCAN_SUITE_RULE,$(s))))
 
-.PHONY: vcan-test vcan-bins vcan-results
+.PHONY: vcan-test vcan-bins vcan-results vcan-native-vm vcan-native-vm-results
 ifeq ($(HOST),1)
 vcan-bins: $(VCAN_NATIVE)
 VCAN_RUN_FLAGS := --host $(patsubst %,--bin %,$(VCAN_NATIVE))
@@ -88,9 +94,26 @@ vcan-test:
 	$(Q)$(MAKE) --no-print-directory vcan-results
 	$(Q)! grep -qE '[1-9][0-9]* failed' $(VCAN_RESULTS)
 
+# The native mode in the VM: HOST=1's binaries are built here first, so that the VM's make (which
+# would compile under TCG) finds them up to date. Like vcan-results, it never fails the make.
+vcan-native-vm-results:
+	$(Q)rm -f $(VCAN_NATIVE_VM_RESULTS); mkdir -p $(dir $(VCAN_NATIVE_VM_RESULTS))
+	$(Q)if $(MAKE) --no-print-directory -j$(NPROC) HOST=1 vcan-bins; then \
+	  $(VCAN_DIR)/run.sh --native-vm --out $(VCAN_NATIVE_VM_RESULTS) --vm-dir $(VM_DIR) --repo $(CURDIR) \
+	    --build-root $(BUILD_ROOT) $(VCAN_SCENARIOS) || true; \
+	else echo "vcan-native-vm-build: 0 passed, 1 failed (HOST=1's binaries did not build)" >$(VCAN_NATIVE_VM_RESULTS); fi
+
+vcan-native-vm:
+	$(Q)$(MAKE) --no-print-directory vcan-native-vm-results
+	$(Q)! grep -qE '[1-9][0-9]* failed' $(VCAN_NATIVE_VM_RESULTS)
+
 # make test: the VM runs after the unit suites (TEST_AFTER in the top Makefile), and
 # run_tests.sh counts its lines after the suites' own.
 ifeq ($(ARCH)$(SAN)$(VCAN),x86-64-v31)
 TEST_AFTER  += vcan-results
 TEST_EXTRA  += $(VCAN_RESULTS)
+ifeq ($(VCAN_NATIVE_VM)$(HOST),10)   # with HOST=1 vcan-results already is the native mode
+TEST_AFTER  += vcan-native-vm-results
+TEST_EXTRA  += $(VCAN_NATIVE_VM_RESULTS)
+endif
 endif

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Fetches Debian's generic amd64 kernel (it has CAN as modules; the host's kernel has none) into
-# OUT without installing it: apt-get download + dpkg -x, keeping only vmlinuz and the four CAN
-# modules, decompressed (busybox insmod cannot read .ko.xz/.ko.zst). Cached: a second call is a no-op.
-# Usage: fetch-kernel.sh OUT     -> OUT/vmlinuz, OUT/modules/{can,can-raw,can-dev,vcan}.ko, OUT/version
+# OUT without installing it: apt-get download + dpkg -x, keeping only vmlinuz, the four CAN modules
+# and the virtio and 9p modules that the native-mode VM mounts the host's root with (init-native),
+# decompressed (busybox insmod cannot read .ko.xz/.ko.zst). Cached: a second call is a no-op.
+# Usage: fetch-kernel.sh OUT     -> OUT/vmlinuz, OUT/modules/<module>.ko, OUT/version
 set -euo pipefail
 out=$1
-mods=(can can-raw can-dev vcan)   # load order: vcan needs can-dev; can-raw needs can
+mods=(can can-raw can-dev vcan   # load order: vcan needs can-dev; can-raw needs can
+      virtio_ring virtio virtio_pci_modern_dev virtio_pci_legacy_dev virtio_pci 9pnet 9pnet_virtio netfs fscache 9p)
 ok=1
 for m in "${mods[@]}"; do [[ -f "$out/modules/$m.ko" ]] || ok=0; done
 [[ -f "$out/vmlinuz" && $ok == 1 ]] && exit 0

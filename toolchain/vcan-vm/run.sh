@@ -4,17 +4,24 @@
 # status lines of the console into a result file in run_tests.sh's format:
 #   vcan-<scenario>: N passed, M failed
 # With --host the same scenarios run natively on this machine's vcan0 (no VM).
+# With --native-vm the VM boots with this machine's own root file system (9p, read-only) and
+# BUILD_ROOT (read-write) and runs `make vcan-results HOST=1` in a chroot of it: the native mode,
+# tested on a kernel that has vcan (init-native).
 #
 # Usage: run.sh --out FILE [--vm-dir DIR] [--timeout S] [--host] [--bin FILE]... SCENARIO...
+#        run.sh --out FILE --native-vm --repo DIR --build-root DIR [--vm-dir DIR] [--timeout S] SCENARIO...
 set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-out=""; vmdir=build/vm; limit=""; host=0; bins=()
+out=""; vmdir=build/vm; limit=""; host=0; native=0; repo=""; build_arg=""; bins=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) out=$2; shift 2 ;;
     --vm-dir) vmdir=$2; shift 2 ;;
     --timeout) limit=$2; shift 2 ;;
     --host) host=1; shift ;;
+    --native-vm) native=1; shift ;;
+    --repo) repo=$2; shift 2 ;;
+    --build-root) build_arg=$2; shift 2 ;;
     --bin) bins+=("$2"); shift 2 ;;
     --) shift; break ;;
     -*) echo "run.sh: unknown option $1" >&2; exit 2 ;;
@@ -25,7 +32,18 @@ scens=("$@")
 [[ -n "$out" && ${#scens[@]} -gt 0 ]] || { echo "usage: run.sh --out FILE [--host] [--bin F]... SCENARIO..." >&2; exit 2; }
 mkdir -p "$vmdir" "$(dirname "$out")"
 vmdir=$(cd "$vmdir" && pwd)
-console="$vmdir/console.log"
+# Each mode its own console log: the native-mode VM runs the host mode inside it, in the same folder.
+console="$vmdir/console.log"; first=vm
+[[ $host == 1 ]] && { console="$vmdir/host-console.log"; first=host; }
+if [[ $native == 1 ]]; then
+  console="$vmdir/native-vm-console.log"; first="native-vm host"
+  [[ -n "$repo" && -n "$build_arg" ]] || { echo "run.sh: --native-vm needs --repo and --build-root" >&2; exit 2; }
+  repo=$(cd "$repo" && pwd) || exit 2
+  build_abs=$(cd "$repo" && mkdir -p "$build_arg" && cd "$build_arg" && pwd) || exit 2
+  # The paths travel on the kernel command line, which splits at spaces.
+  case "$repo$build_abs$build_arg" in *[[:space:]]*)
+    echo "run.sh: --native-vm cannot pass a path with spaces to the VM ($repo, $build_abs)" >&2; exit 2 ;; esac
+fi
 
 # Time limit: boot allowance plus every scenario's own "# timeout:" line.
 if [[ -z "$limit" ]]; then
@@ -34,6 +52,8 @@ if [[ -z "$limit" ]]; then
     t=$(sed -n 's/^# timeout: *\([0-9][0-9]*\).*/\1/p' "$here/scenarios/$s.sh" 2>/dev/null | head -1)
     limit=$((limit + ${t:-60}))
   done
+  # The native mode's make reads the Makefiles and checks every object over 9p under TCG first.
+  [[ $native == 1 ]] && limit=$((limit + 180))
 fi
 
 # copy_with_libs FILE DESTDIR ROOT: FILE into ROOT/DESTDIR, plus its shared libraries at their paths.
@@ -45,6 +65,35 @@ copy_with_libs() {
     mkdir -p "$root/$(dirname "$lib")"
     [[ -e "$root/$lib" ]] || cp -L "$lib" "$root/$lib"
   done
+}
+
+# new_root DIR: a fresh initramfs tree with static busybox and the kernel's modules (fetched first).
+new_root() {
+  "$here/fetch-kernel.sh" "$vmdir/kernel" || exit 1
+  local r=$1 bb
+  rm -rf "$r"; mkdir -p "$r"/{bin,sbin,usr/bin,usr/sbin,lib/modules,proc,sys,dev,tmp}
+  bb=$(command -v busybox || echo /bin/busybox)
+  if ldd "$bb" >/dev/null 2>&1; then echo "vcan-vm: $bb is not static (install busybox-static)" >&2; exit 1; fi
+  cp "$bb" "$r/bin/busybox"
+  ln -s busybox "$r/bin/sh"   # init runs "busybox --install -s" for the other applets
+  cp "$vmdir"/kernel/modules/*.ko "$r/lib/modules/"
+}
+
+# boot_vm MEM_MB ROOT APPEND [QEMU_ARG]...: packs ROOT, boots it, streams the console into $console
+# and the status lines to stdout. Sets rc (qemu's or timeout's exit status) and qsecs.
+boot_vm() {
+  local mem=$1 root=$2 append=$3; shift 3
+  (cd "$root" && find . | cpio -o -H newc --quiet) >"$vmdir/initrd.cpio" || { echo "vcan-vm: cpio failed" >&2; exit 1; }
+  # -cpu max: the programs are built for x86-64-v3 (AVX2, FMA), which TCG emulates.
+  # 2 vCPUs (multi-threaded TCG) so the controller's threads and the virtual plant can overlap.
+  qstart=$(date +%s.%N)
+  timeout --kill-after=5 "$limit" qemu-system-x86_64 -m "$mem" -smp 2 -accel tcg,thread=multi -cpu max \
+    -nodefaults -display none -no-reboot -serial stdio \
+    -kernel "$vmdir/kernel/vmlinuz" -initrd "$vmdir/initrd.cpio" "$@" \
+    -append "console=ttyS0 panic=-1 quiet loglevel=1 $append" \
+    </dev/null 2>&1 | tr -d '\r' | tee "$console" | grep --line-buffered -E '^(@@|== scenario)' | grep --line-buffered -v '^== scenario .* (limit'
+  rc=${PIPESTATUS[0]}
+  qsecs=$(awk -v a="$qstart" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}')
 }
 
 start=$(date +%s.%N)
@@ -69,15 +118,20 @@ if [[ $host == 1 ]]; then
   fi
   echo "@@END" >>"$console"
   rc=0
+elif [[ $native == 1 ]]; then
+  # The host's root read-only: nothing in the VM can change this machine outside BUILD_ROOT.
+  # multidevs=remap: / spans several file systems, whose inode numbers must not collide in the VM.
+  new_root "$vmdir/native-root"
+  cp "$here/init-native" "$vmdir/native-root/init"
+  # 2 GiB: make and the scenarios' dynamically linked programs, on the host's user space.
+  boot_vm 2048 "$vmdir/native-root" \
+    "rtdyna_repo=$repo rtdyna_build=$build_abs rtdyna_build_arg=$build_arg rtdyna_scen=$(IFS=,; echo "${scens[*]}")" \
+    -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
+    -virtfs "local,path=$build_abs,mount_tag=hostbuild,security_model=none,multidevs=remap"
 else
-  "$here/fetch-kernel.sh" "$vmdir/kernel" || exit 1
-  root="$vmdir/root"; rm -rf "$root"
-  mkdir -p "$root"/{bin,sbin,usr/bin,usr/sbin,lib/modules,proc,sys,dev,tmp,opt/rtdyna/bin}
-  bb=$(command -v busybox || echo /bin/busybox)
-  if ldd "$bb" >/dev/null 2>&1; then echo "vcan-vm: $bb is not static (install busybox-static)" >&2; exit 1; fi
-  cp "$bb" "$root/bin/busybox"
-  ln -s busybox "$root/bin/sh"   # init runs "busybox --install -s" for the other applets
-  cp "$vmdir"/kernel/modules/*.ko "$root/lib/modules/"
+  root="$vmdir/root"
+  new_root "$root"
+  mkdir -p "$root/opt/rtdyna/bin"
   cp "$here/init" "$root/init"
   cp "$here/lib.sh" "$here/run-scenarios.sh" "$root/opt/rtdyna/"
   cp -r "$here/scenarios" "$here/fixtures" "$root/opt/rtdyna/"
@@ -87,17 +141,7 @@ else
   for t in candump cangen cansend; do
     p=$(command -v $t) && copy_with_libs "$p" usr/bin "$root"
   done
-  (cd "$root" && find . | cpio -o -H newc --quiet) >"$vmdir/initrd.cpio" || { echo "vcan-vm: cpio failed" >&2; exit 1; }
-  # -cpu max: the programs are built for x86-64-v3 (AVX2, FMA), which TCG emulates.
-  # 2 vCPUs (multi-threaded TCG) so the controller's threads and the virtual plant can overlap.
-  qstart=$(date +%s.%N)
-  timeout --kill-after=5 "$limit" qemu-system-x86_64 -m 1024 -smp 2 -accel tcg,thread=multi -cpu max \
-    -nodefaults -display none -no-reboot -serial stdio \
-    -kernel "$vmdir/kernel/vmlinuz" -initrd "$vmdir/initrd.cpio" \
-    -append "console=ttyS0 panic=-1 quiet loglevel=1 rtdyna_scen=$(IFS=,; echo "${scens[*]}")${VCAN_EXPORT:+ rtdyna_export=1}" \
-    </dev/null 2>&1 | tr -d '\r' | tee "$console" | grep --line-buffered -E '^(@@|== scenario)' | grep --line-buffered -v '^== scenario .* (limit'
-  rc=${PIPESTATUS[0]}
-  qsecs=$(awk -v a="$qstart" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}')
+  boot_vm 1024 "$root" "rtdyna_scen=$(IFS=,; echo "${scens[*]}")${VCAN_EXPORT:+ rtdyna_export=1}"
   if [[ -n "${VCAN_EXPORT:-}" ]]; then
     rm -rf "$vmdir/work"
     sed -n '/^@@EXPORT-BEGIN/,/^@@EXPORT-END/p' "$console" | grep -v '^@@EXPORT' | base64 -d | tar -xzf - -C "$vmdir" \
@@ -109,12 +153,13 @@ read -r load1 _ </proc/loadavg
 
 # Host-side checks: the run ended by itself within the limit and every scenario ran to its end.
 if [[ $host == 0 ]]; then
+  vm=vm; [[ $native == 1 ]] && vm=native-vm
   if [[ $rc == 124 || $rc == 137 ]]; then
-    vm_status+=("@@ vm power_off FAIL did not power off within ${limit}s (killed)")
+    vm_status+=("@@ $vm power_off FAIL did not power off within ${limit}s (killed)")
   elif ! grep -q '^@@END' "$console"; then
-    vm_status+=("@@ vm power_off FAIL qemu exited ($rc) before the scenarios finished")
+    vm_status+=("@@ $vm power_off FAIL qemu exited ($rc) before the scenarios finished")
   else
-    vm_status+=("@@ vm power_off PASS powered off after ${secs}s, qemu ${qsecs}s (limit ${limit}s)")
+    vm_status+=("@@ $vm power_off PASS powered off after ${secs}s, qemu ${qsecs}s (limit ${limit}s)")
   fi
 fi
 [[ ${#vm_status[@]} -gt 0 ]] && printf '%s\n' "${vm_status[@]}" >>"$console"
@@ -122,8 +167,10 @@ fi
 # One result line per scenario; a scenario without any status line counts as one failure.
 failed_any=0
 {
-  first=vm; [[ $host == 1 ]] && first=host
+  # The native modes' scenario lines are vcan-host-<name>: they are other checks than the VM's.
+  prefix=vcan-; [[ $host == 1 || $native == 1 ]] && prefix=vcan-host-
   for s in $first "${scens[@]}"; do
+    label=$prefix$s; [[ " $first " == *" $s "* ]] && label=vcan-$s
     p=$(grep -c "^@@ $s [^ ]* PASS" "$console"); f=$(grep -c "^@@ $s [^ ]* FAIL" "$console")
     k=$(grep -c "^@@ $s [^ ]* SKIP" "$console")
     note=""
@@ -134,15 +181,18 @@ failed_any=0
       note=" ($k skipped: $(grep "^@@ $s [^ ]* SKIP" "$console" | cut -d' ' -f3 | tr '\n' ' ' | sed 's/ $//'))"
     fi
     [[ $f -gt 0 ]] && failed_any=1
-    echo "vcan-$s: $p passed, $f failed$note"
+    echo "$label: $p passed, $f failed$note"
   done
 } >"$out"
 [[ ${#vm_status[@]} -gt 0 ]] && printf '%s\n' "${vm_status[@]}"
 if [[ $failed_any == 1 ]]; then
   echo "---- console tail ($console) ----"
-  sed "/^@@EXPORT-BEGIN/,/^@@EXPORT-END/d" "$console" | tail -n 60
+  # Indented: in the native mode this tail reaches the outer VM's console, which must not count
+  # its status lines a second time.
+  sed "/^@@EXPORT-BEGIN/,/^@@EXPORT-END/d" "$console" | tail -n 60 | sed 's/^/  | /'
   echo "----"
 fi
 cat "$out"
-echo "vcan: $( [[ $host == 1 ]] && echo native || echo VM ) run took ${secs}s${qsecs:+ (qemu start to power-off ${qsecs}s)}, host load ${load0} -> ${load1}"
+mode=VM; [[ $host == 1 ]] && mode=native; [[ $native == 1 ]] && mode="native-in-VM"
+echo "vcan: $mode run took ${secs}s${qsecs:+ (qemu start to power-off ${qsecs}s)}, host load ${load0} -> ${load1}"
 exit $failed_any
