@@ -16,7 +16,8 @@
 VCAN_DIR       := toolchain/vcan-vm
 VM_DIR         := $(BUILD_ROOT)/vm
 VM_STATIC      := $(BUILD)/vm-static
-# The native mode has its own result file: the native-mode VM writes it into this same build folder.
+# HOST=1 has its own result file: the native mode's VM writes it into the build folder that holds
+# the scenario VM's.
 VCAN_RESULTS   := $(BUILD)/results/vcan$(if $(filter 1,$(HOST)),-host).txt
 VCAN_NATIVE_VM_RESULTS := $(BUILD)/results/vcan-native-vm.txt
 # In this order (cheap checks of the VM first); a scenario is toolchain/vcan-vm/scenarios/<name>.sh.
