@@ -29,7 +29,8 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 scens=("$@")
-[[ -n "$out" && ${#scens[@]} -gt 0 ]] || { echo "usage: run.sh --out FILE [--host] [--bin F]... SCENARIO..." >&2; exit 2; }
+[[ -n "$out" && ${#scens[@]} -gt 0 ]] ||
+  { echo "usage: run.sh --out FILE [--host | --native-vm --repo DIR --build-root DIR] [--bin F]... SCENARIO..." >&2; exit 2; }
 mkdir -p "$vmdir" "$(dirname "$out")"
 vmdir=$(cd "$vmdir" && pwd)
 # Each mode its own console log: the native-mode VM runs the host mode inside it, in the same folder.
