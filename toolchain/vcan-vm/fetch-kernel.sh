@@ -3,14 +3,17 @@
 # OUT without installing it: apt-get download + dpkg -x, keeping only vmlinuz, the four CAN modules
 # and the virtio and 9p modules that the native-mode VM mounts the host's root with (init-native),
 # decompressed (busybox insmod cannot read .ko.xz/.ko.zst). Cached: a second call is a no-op.
-# Usage: fetch-kernel.sh OUT     -> OUT/vmlinuz, OUT/modules/<module>.ko, OUT/version
+# Usage: fetch-kernel.sh OUT     -> OUT/vmlinuz, OUT/modules/<module>.ko, OUT/version, and
+#                                   OUT/modules/load-order (the modules in the order both inits load them)
 set -euo pipefail
 out=$1
 mods=(can can-raw can-dev vcan   # load order: vcan needs can-dev; can-raw needs can
       virtio_ring virtio virtio_pci_modern_dev virtio_pci_legacy_dev virtio_pci 9pnet 9pnet_virtio netfs fscache 9p)
 ok=1
 for m in "${mods[@]}"; do [[ -f "$out/modules/$m.ko" ]] || ok=0; done
-[[ -f "$out/vmlinuz" && $ok == 1 ]] && exit 0
+# Written on every call, so that a cached kernel takes a changed list too.
+write_order() { printf '%s\n' "${mods[@]}" >"$out/modules/load-order"; }
+[[ -f "$out/vmlinuz" && $ok == 1 ]] && { write_order; exit 0; }
 
 dl="$out/dl"
 rm -rf "$dl"; mkdir -p "$dl" "$out/modules"
@@ -41,6 +44,7 @@ for m in "${mods[@]}"; do
     *)     cp "$f" "$out/modules/$m.ko" ;;
   esac
 done
+write_order
 echo "$pkg $kver" >"$out/version"
 mv "$out/vmlinuz.tmp" "$out/vmlinuz"
 rm -rf "$dl"   # 400 MB unpacked; only ~12 MB is kept

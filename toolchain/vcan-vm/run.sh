@@ -77,7 +77,7 @@ new_root() {
   if ldd "$bb" >/dev/null 2>&1; then echo "vcan-vm: $bb is not static (install busybox-static)" >&2; exit 1; fi
   cp "$bb" "$r/bin/busybox"
   ln -s busybox "$r/bin/sh"   # init runs "busybox --install -s" for the other applets
-  cp "$vmdir"/kernel/modules/*.ko "$r/lib/modules/"
+  cp "$vmdir"/kernel/modules/* "$r/lib/modules/"   # the .ko files and their load-order
 }
 
 # boot_vm MEM_MB ROOT APPEND [QEMU_ARG]...: packs ROOT, boots it, streams the console into $console
@@ -166,24 +166,27 @@ fi
 [[ ${#vm_status[@]} -gt 0 ]] && printf '%s\n' "${vm_status[@]}" >>"$console"
 
 # One result line per scenario; a scenario without any status line counts as one failure.
+# result_line NAME LABEL: the line for the status lines "@@ NAME ...", named LABEL.
 failed_any=0
+result_line() {
+  local s=$1 label=$2 p f k note
+  p=$(grep -c "^@@ $s [^ ]* PASS" "$console"); f=$(grep -c "^@@ $s [^ ]* FAIL" "$console")
+  k=$(grep -c "^@@ $s [^ ]* SKIP" "$console")
+  note=""
+  if [[ $p == 0 && $f == 0 ]]; then
+    if [[ $k -gt 0 ]]; then note=" (skipped: $(grep -m1 "^@@ $s [^ ]* SKIP" "$console" | cut -d' ' -f5-))"
+    else f=1; note=" (no status line)"; fi
+  elif [[ $k -gt 0 ]]; then
+    note=" ($k skipped: $(grep "^@@ $s [^ ]* SKIP" "$console" | cut -d' ' -f3 | tr '\n' ' ' | sed 's/ $//'))"
+  fi
+  [[ $f -gt 0 ]] && failed_any=1
+  echo "$label: $p passed, $f failed$note"
+}
 {
+  for s in $first; do result_line "$s" "vcan-$s"; done
   # The native modes' scenario lines are vcan-host-<name>: they are other checks than the VM's.
   prefix=vcan-; [[ $host == 1 || $native == 1 ]] && prefix=vcan-host-
-  for s in $first "${scens[@]}"; do
-    label=$prefix$s; [[ " $first " == *" $s "* ]] && label=vcan-$s
-    p=$(grep -c "^@@ $s [^ ]* PASS" "$console"); f=$(grep -c "^@@ $s [^ ]* FAIL" "$console")
-    k=$(grep -c "^@@ $s [^ ]* SKIP" "$console")
-    note=""
-    if [[ $p == 0 && $f == 0 ]]; then
-      if [[ $k -gt 0 ]]; then note=" (skipped: $(grep -m1 "^@@ $s [^ ]* SKIP" "$console" | cut -d' ' -f5-))"
-      else f=1; note=" (no status line)"; fi
-    elif [[ $k -gt 0 ]]; then
-      note=" ($k skipped: $(grep "^@@ $s [^ ]* SKIP" "$console" | cut -d' ' -f3 | tr '\n' ' ' | sed 's/ $//'))"
-    fi
-    [[ $f -gt 0 ]] && failed_any=1
-    echo "$label: $p passed, $f failed$note"
-  done
+  for s in "${scens[@]}"; do result_line "$s" "$prefix$s"; done
 } >"$out"
 [[ ${#vm_status[@]} -gt 0 ]] && printf '%s\n' "${vm_status[@]}"
 if [[ $failed_any == 1 ]]; then
